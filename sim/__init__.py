@@ -1,0 +1,1 @@
+"""Scene core: frozen scene descriptions, engine assembly, reporters and run control."""
