@@ -1,0 +1,1 @@
+"""Barrier nets as pure data (nodes, bonds, anchors) in the channel frame; no YADE here."""
