@@ -104,6 +104,10 @@ def _check_elevations(net, elevations_m):
         raise ParameterError("cable_elevations_m=[]: give at least one elevation")
     y_low, y_high = float(net.nodes[:, 1].min()), float(net.nodes[:, 1].max())
     for k, e in enumerate(elevations):
-        check_range(f"cable_elevations_m[{k}] (the net's node rows span y)", e, y_low, y_high)
+        try:
+            check_range(f"cable_elevations_m[{k}]", e, y_low, y_high)
+        except ParameterError as err:
+            raise ParameterError(f"{err}: outside the net, whose node rows span "
+                                 f"y = {y_low:g} to {y_high:g} m") from None
     return [float(e) for e in elevations]
 
