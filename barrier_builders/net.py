@@ -51,7 +51,7 @@ def _frozen(array, dtype):
     return a
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: compare fields explicitly, not with ==
 class NetData:
     """A barrier net. Arrays are read-only; derive new nets with ``dataclasses.replace``.
 

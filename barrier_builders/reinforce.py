@@ -3,7 +3,7 @@ import dataclasses
 
 import numpy as np
 
-from sim.validate import ParameterError, check_choice, check_int, check_range, positive
+from sim.validate import ParameterError, check_int, check_range, positive
 
 from .net import EDGE_BITS, EDGES, NO_CABLE, component_index
 
@@ -19,7 +19,9 @@ def check_anchor_edges(edges):
         raise ParameterError(f"anchor_edges={edges!r}: must be a collection of edge names "
                              f"from {list(EDGES)}") from None
     for name in names:
-        check_choice("anchor_edges", name, EDGES)
+        if name not in EDGES:
+            raise ParameterError(f"anchor_edges={edges!r}: {name!r} is not an edge; valid "
+                                 f"choices are {list(EDGES)}")
     return tuple(e for e in EDGES if e in names)
 
 
