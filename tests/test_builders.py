@@ -241,7 +241,8 @@ def test_counts_against_table_3():
 
 def test_other_nets_counts_from_geometry():
     n_full, n_levels = 30, 54
-    assert rectangular_net().counts()["single_wire"] == n_levels * (n_full - 1) + (n_levels - 1) * n_full
+    horizontal, vertical = n_levels * (n_full - 1), (n_levels - 1) * n_full
+    assert rectangular_net().counts()["single_wire"] == horizontal + vertical
     assert diamond_net().counts()["single_wire"] == (n_levels - 1) * 2 * (n_full - 1)
     h148 = hexagonal_net(height_m=1.48)
     assert h148.height_m == pytest.approx(1.46)  # 75 levels rounded to 74: whole twists
