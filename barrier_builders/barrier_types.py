@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from sim.validate import ParameterError, check_int, positive
 
-from .lattices import diamond_net, hexagonal_net, rectangular_net
+from .lattices import chain_net, diamond_net, hexagonal_net, rectangular_net
 from .reinforce import evenly_spaced_elevations_m, with_cables
 
 # Table 3 (H2 = 1.06 m) and its footnote on the cables
@@ -48,6 +48,8 @@ BARRIER_TYPES = {
     "hexagonal": BarrierType("hexagonal double-twist net", hexagonal_net),
     "rectangular": BarrierType("rectangular net, single wires", rectangular_net),
     "diamond": BarrierType("diamond net, single wires", diamond_net),
+    "chain": BarrierType("straight chain of bonded nodes along z (bond and cantilever tests)",
+                         chain_net),
     # Fig. 10: the net size is not in the paper's text, so the caller gives it
     "group_III": BarrierType("Group III (Fig. 10): hexagonal net, 6 cables 1 m apart centred "
                              "on mid-height, lateral edges fixed", hexagonal_net,

@@ -95,6 +95,25 @@ def diamond_net(width_m=DEFAULT_WIDTH_M, height_m=DEFAULT_HEIGHT_M, d1_m=DEFAULT
                      node_radius_m, x0_m, anchor_edges)
 
 
+def chain_net(node_count=2, spacing_m=DEFAULT_D1_M, node_radius_m=DEFAULT_NODE_RADIUS_M,
+              x0_m=0.0, y0_m=None, anchor_edges=("left",)):
+    """A straight chain of ``node_count`` nodes along z, ``spacing_m`` apart, bonded in
+    sequence by single wires: the one-bond and cantilever tests' specimen. Its "left" edge is
+    the first node, "right" the last; it is one level, so "bottom" and "top" are all nodes."""
+    from sim.validate import check_int
+    check_int("node_count", node_count, lo=2)
+    positive("node_radius_m", node_radius_m)
+    _check_with_reason("spacing_m", spacing_m, 2.0 * node_radius_m, "more than a node's "
+                       "diameter 2 * node_radius_m, or neighbouring nodes would touch")
+    check_range("x0_m", x0_m)
+    y0 = node_radius_m if y0_m is None else y0_m
+    check_anchor_edges(anchor_edges)
+    size = {"n_full": node_count, "n_levels": 1, "z_first_m": 0.0, "y0_m": float(y0)}
+    grid = _node_grid(np.zeros(1, dtype=np.int64), node_count)
+    length = (node_count - 1) * spacing_m
+    return _assemble("chain", grid, [(0, 2, _every_row, "single_wire")], size, length, 0.0,
+                     spacing_m, spacing_m, node_radius_m, x0_m, anchor_edges)
+
 def _every_row(rows):
     return np.ones_like(rows, dtype=bool)
 

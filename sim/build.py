@@ -1,0 +1,185 @@
+"""Assemble YADE's scene from a ``Scene``: only the components the scene names get engines.
+
+Engine order (each addressed by its label, never by position):
+  force_resetter, collider, interactions        every scene
+  point_load_<k>                                 one per PointLoad (before newton: the
+                                                 forces must be in O.forces when it integrates)
+  bond_breakage                                  a breakable net (after interactions: it reads
+                                                 this step's bond forces)
+  reporters                                      outputs asked for (same place, same reason)
+  newton
+  static_check                                   run.static_kinetic_energy_J > 0
+"""
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from barrier_builders.breakage import BondBreakage, BondReader
+from barrier_builders.place import NODE_GROUP_MASK, node_material, place_net
+
+from . import reporters as rep
+from .output import H5Writer
+from .timestep import bond_critical_dt
+from .validate import ParameterError
+
+
+@dataclass
+class Built:
+    """Handles on what ``build`` made: the placed net, readers, the writer, the time step."""
+    scene: object
+    placed: object = None
+    bond_reader: object = None
+    breakage: object = None
+    dispatcher: object = None
+    writer: object = None
+    dt_s: float = 0.0
+    dt_limit_s: float = math.inf
+    load_body_ids: tuple = ()
+    static_check: object = None
+    static_reached: bool = False
+
+
+def _barrier(scene, built):
+    b = scene.barrier
+    net = b.build_net()
+    mat = node_material(b.node.young_Pa, b.node.poisson, b.node.density_kg_m3,
+                        b.node.friction_coefficient, law=b.bond_law,
+                        wire_strain_stress=b.wire_strain_stress, wire_diameter_m=b.wire_diameter_m)
+    built.placed = place_net(net, b.props_by_component, mat, law=b.bond_law)
+    built.bond_reader = BondReader(built.placed)
+    if b.bond_law == "parallel_bond" and built.placed.breakable:
+        built.breakage = BondBreakage(built.placed, built.bond_reader,
+                                      max_interval_steps=b.breakage_max_interval_steps,
+                                      margin=b.breakage_margin)
+
+
+def barrier_dt_limit(placed):
+    """Stable-step bound (s) of the placed net from its bonds' stiffness and the nodes'
+    mass and rotational inertia (``sim.timestep``)."""
+    from yade import O
+    ids = placed.body_ids
+    mass = np.array([O.bodies[int(i)].state.mass for i in ids])
+    inertia = np.array([O.bodies[int(i)].state.inertia[0] for i in ids])
+    local = np.searchsorted(ids, placed.bond_body_ids)
+    k = np.array([(i.phys.kn, i.phys.ks, i.phys.kr, i.phys.ktw) for i in
+                  (O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids)]).reshape(-1, 4)
+    radius = placed.net.node_radius_m
+    # CohFrictPhys.ks carries YADE's (Ra+Rb)/L shear scaling; undo it for the objective k_s
+    k_shear = k[:, 1] * (2 * radius) / placed.initial_length_m
+    return bond_critical_dt(mass, inertia, local, k[:, 0], k_shear, k[:, 2], k[:, 3],
+                            placed.initial_length_m, free=~placed.net.anchored)
+
+
+def _point_loads(scene, built):
+    from yade import ForceEngine, Vector3
+    engines, ids = [], []
+    nodes = built.placed.net.nodes
+    for k, load in enumerate(scene.point_loads):
+        pts = np.asarray(load.points_m, float)
+        nearest = np.argmin(np.linalg.norm(nodes[None, :, :] - pts[:, None, :], axis=2), axis=1)
+        if np.any(built.placed.net.anchored[nearest]):
+            raise ParameterError(f"point_loads[{k}]: a load point's nearest node is anchored")
+        body = [int(i) for i in built.placed.body_ids[nearest]]
+        ids.append(tuple(body))
+        engines.append(ForceEngine(ids=body, force=Vector3(*load.force_N), label=f"point_load_{k}"))
+    built.load_body_ids = tuple(ids)
+    return engines
+
+
+def _choose_dt(scene, built):
+    limits = []
+    if built.placed is not None:
+        limits.append(barrier_dt_limit(built.placed))
+    built.dt_limit_s = min(limits) if limits else math.inf
+    if scene.run.dt_s:
+        if scene.run.dt_s > built.dt_limit_s:
+            if not scene.run.force_dt:
+                raise ParameterError(f"run.dt_s={scene.run.dt_s:g}: above the stable limit "
+                                     f"{built.dt_limit_s:.3g} s; set run.force_dt to run anyway")
+            warnings.warn(f"run.dt_s={scene.run.dt_s:g} s exceeds the stable limit "
+                          f"{built.dt_limit_s:.3g} s (forced)")
+        return scene.run.dt_s
+    if not math.isfinite(built.dt_limit_s):
+        raise ParameterError("run.dt_s=0 (automatic) but the scene has nothing to take a step from")
+    return scene.run.dt_safety * built.dt_limit_s
+
+
+def default_reporters(scene):
+    """The reporters a scene's components call for, at the scene's report interval."""
+    dt = scene.outputs.report_interval_s
+    out = [rep.EnergyReporter(dt)]
+    if scene.barrier is not None:
+        out += [rep.AnchorReactionReporter(dt), rep.BondForceReporter(dt), rep.NetDeformationReporter(dt)]
+    return out
+
+
+class StaticCheck:
+    """Pause the run once the kinetic energy has stayed below the threshold for two checks."""
+
+    def __init__(self, built, threshold_J):
+        self.built, self.threshold, self.below = built, threshold_J, 0
+
+    def __call__(self):
+        from yade import O, utils
+        if utils.kineticEnergy() < self.threshold:
+            self.below += 1
+            if self.below >= 2:
+                self.built.static_reached = True
+                O.pause()
+        else:
+            self.below = 0
+
+
+def build(scene, reporters=None):
+    """Reset ``O`` and fill it from ``scene``; return the Built handles."""
+    from yade import (O, Bo1_Sphere_Aabb, ForceResetter, InsertionSortCollider, InteractionLoop,
+                      Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
+                      Law2_ScGeom6D_CohFrictPhys_CohesionMoment, NewtonIntegrator, PyRunner,
+                      Ig2_Sphere_Sphere_ScGeom, Ip2_WireMat_WireMat_WirePhys,
+                      Law2_ScGeom_WirePhys_WirePM)
+    import __main__
+    O.reset()
+    built = Built(scene=scene)
+    wire = scene.barrier is not None and scene.barrier.bond_law == "wire"
+    if wire:
+        interaction = InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_WireMat_WireMat_WirePhys(linkThresholdIteration=0)],
+                                      [Law2_ScGeom_WirePhys_WirePM(linkThresholdIteration=0)], label="interactions")
+    else:
+        interaction = InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
+                                      [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="bond_law")],
+                                      label="interactions")
+    engines = [ForceResetter(label="force_resetter"),
+               InsertionSortCollider([Bo1_Sphere_Aabb()], avoidSelfInteractionMask=NODE_GROUP_MASK,
+                                     label="collider"),
+               interaction]
+    O.engines = engines  # bonds are created through the interaction loop's functors
+    if scene.barrier is not None:
+        _barrier(scene, built)
+    if scene.point_loads:
+        engines += _point_loads(scene, built)
+    if built.breakage is not None:
+        engines.append(PyRunner(command="_debrisflow_built.breakage()", iterPeriod=1,
+                                label="bond_breakage"))
+    built.dt_s = _choose_dt(scene, built)
+    O.dt = built.dt_s
+    if scene.outputs.h5_path:
+        built.writer = H5Writer(scene.outputs.h5_path, scene.to_json(), scene.outputs.flush_interval_wall_s)
+        built.writer.set_attr("dt_s", built.dt_s)
+        built.writer.set_attr("dt_limit_s", built.dt_limit_s)
+        chosen = default_reporters(scene) if reporters is None else reporters
+        built.dispatcher = rep.Dispatcher(built, chosen, built.writer)
+        period = max(1, int(min(r.interval_s for r in chosen) / built.dt_s)) if chosen else 1
+        engines.append(PyRunner(command="_debrisflow_built.dispatcher()", iterPeriod=period,
+                                label="reporters"))
+    engines.append(NewtonIntegrator(gravity=tuple(scene.gravity_m_s2), damping=scene.run.local_damping,
+                                    label="newton"))
+    if scene.run.static_kinetic_energy_J > 0:
+        built.static_check = StaticCheck(built, scene.run.static_kinetic_energy_J)
+        engines.append(PyRunner(command="_debrisflow_built.static_check()",
+                                iterPeriod=scene.run.static_check_interval_steps, label="static_check"))
+    O.engines = engines
+    # PyRunner commands run in __main__'s namespace: the handles are put there
+    __main__._debrisflow_built = built
+    return built

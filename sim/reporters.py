@@ -1,0 +1,177 @@
+"""Pluggable reporters and the one dispatcher that gathers the state once per due step.
+
+A reporter declares what it ``needs`` (keys of ``State``) and its ``interval_s``; the
+dispatcher, run by the PyRunner labelled ``reporters``, builds one lazily-filled ``State``
+when any reporter is due and hands it to each due reporter. Nothing a reporter does not
+need is read from YADE.
+"""
+import numpy as np
+
+from barrier_builders.net import COMPONENTS
+
+
+class State:
+    """Snapshot of the simulation at one step; each quantity read from YADE on first use."""
+
+    def __init__(self, built):
+        from yade import O
+        self._built = built
+        self._cache = {}
+        self.time_s = O.time
+        self.iter = O.iter
+
+    def __getattr__(self, key):
+        if key.startswith("_"):
+            raise AttributeError(key)
+        if key not in self._cache:
+            self._cache[key] = getattr(self, "_read_" + key)()
+        return self._cache[key]
+
+    def _read_kinetic_energy_J(self):
+        from yade import utils
+        return utils.kineticEnergy()
+
+    def _read_node_positions_m(self):
+        from yade import O
+        ids = self._built.placed.body_ids
+        return np.array([tuple(O.bodies[int(i)].state.pos) for i in ids])
+
+    def _read_node_displacements_m(self):
+        return self.node_positions_m - self._built.placed.net.nodes
+
+    def _read_bond_forces(self):
+        """(bond indices, F_n [N, <0 tension], force vectors [N]) of intact bonds."""
+        reader = self._built.bond_reader
+        reader.refresh_intact()
+        idx, f_n, _, _, _ = reader.read()
+        _, vec = reader.force_vectors()
+        return idx, f_n, vec
+
+    def _read_anchor_reaction_N(self):
+        from yade import O
+        ids = self._built.placed.anchor_body_ids
+        return np.sum([tuple(O.forces.f(int(i))) for i in ids], axis=0) if len(ids) else np.zeros(3)
+
+
+class Reporter:
+    name = "reporter"
+    needs = ()
+
+    def __init__(self, interval_s):
+        self.interval_s = interval_s
+
+    def report(self, state, writer):
+        raise NotImplementedError
+
+    def finish(self, state, writer):
+        """Called once at the end of the run (snapshots, tables)."""
+
+
+class EnergyReporter(Reporter):
+    name = "energy"
+    needs = ("kinetic_energy_J",)
+
+    def report(self, state, writer):
+        writer.append(self.name, "time_s", state.time_s, "s")
+        writer.append(self.name, "kinetic_energy_J", state.kinetic_energy_J, "J")
+
+
+class AnchorReactionReporter(Reporter):
+    """Sum of the forces that bonds put on the anchored nodes (their reaction is minus it)."""
+    name = "anchors"
+    needs = ("anchor_reaction_N",)
+
+    def report(self, state, writer):
+        writer.append(self.name, "time_s", state.time_s, "s")
+        writer.append(self.name, "reaction_N", -np.asarray(state.anchor_reaction_N), "N")
+
+
+class BondForceReporter(Reporter):
+    """Total tensile force (Eq. 24), Euclidean norm of all bond forces, per component, the
+    largest bond force with its component and position, and the broken-bond count."""
+    name = "bonds"
+    needs = ("bond_forces", "node_positions_m")
+
+    def report(self, state, writer):
+        placed = state._built.placed
+        idx, f_n, vec = state.bond_forces
+        magnitude = np.linalg.norm(vec, axis=1)
+        tension = f_n < 0
+        normal_vec = np.zeros_like(vec)
+        if len(idx):
+            pos = state.node_positions_m
+            ends = np.searchsorted(placed.body_ids, placed.bond_body_ids[idx])
+            axis = pos[ends[:, 1]] - pos[ends[:, 0]]
+            axis /= np.linalg.norm(axis, axis=1)[:, None]
+            normal_vec = -f_n[:, None] * axis
+        g = self.name
+        writer.append(g, "time_s", state.time_s, "s")
+        writer.append(g, "total_tensile_force_N", np.linalg.norm(normal_vec[tension].sum(axis=0)), "N")
+        writer.append(g, "total_force_N", np.sqrt(np.sum(magnitude**2)), "N")
+        comp = placed.component[idx]
+        for c, cname in enumerate(COMPONENTS):
+            sel = comp == c
+            n_all = int(np.count_nonzero(placed.component == c))
+            if n_all:
+                total = np.sqrt(np.sum(magnitude[sel]**2))
+                writer.append(g, f"total_force_{cname}_N", total, "N")
+                writer.append(g, f"mean_force_per_bond_{cname}_N", magnitude[sel].sum() / n_all, "N")
+        for cable in range(placed.net.cable_count):
+            sel = placed.cable_id[idx] == cable
+            writer.append(g, f"cable_{cable + 1}_force_N", np.sqrt(np.sum(magnitude[sel]**2)), "N")
+        k = int(np.argmax(magnitude)) if len(idx) else -1
+        writer.append(g, "max_bond_force_N", magnitude[k] if k >= 0 else 0.0, "N")
+        writer.append(g, "max_bond_component", comp[k] if k >= 0 else -1,
+                      "index into attrs['components']")
+        mid = placed.net.bond_midpoints_m()[idx[k]] if k >= 0 else np.full(3, np.nan)
+        writer.append(g, "max_bond_position_m", mid, "m")
+        writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
+        writer.file[f"series/{g}"].attrs["components"] = ",".join(COMPONENTS)
+
+
+class NetDeformationReporter(Reporter):
+    """Largest displacement along x, and the deformed net at the end (positions per node)."""
+    name = "net"
+    needs = ("node_displacements_m",)
+
+    def report(self, state, writer):
+        d = state.node_displacements_m
+        writer.append(self.name, "time_s", state.time_s, "s")
+        writer.append(self.name, "max_elongation_x_m", np.max(d[:, 0]) if len(d) else 0.0, "m")
+        writer.append(self.name, "max_displacement_m", np.max(np.linalg.norm(d, axis=1)) if len(d) else 0.0, "m")
+
+    def finish(self, state, writer):
+        net = state._built.placed.net
+        writer.write_array("final/node_initial_positions_m", net.nodes, "m")
+        writer.write_array("final/node_positions_m", state.node_positions_m, "m")
+        writer.write_array("final/node_row", net.row, "1")
+        writer.write_array("final/node_col", net.col, "half horizontal spacings")
+
+
+class Dispatcher:
+    """Called every step by the PyRunner ``reporters``; reports the due reporters from one State."""
+
+    def __init__(self, built, reporters, writer):
+        self.built = built
+        self.reporters = list(reporters)
+        self.writer = writer
+        self.next_due_s = [0.0] * len(self.reporters)
+        self.reports = 0
+
+    def __call__(self, force=False):
+        from yade import O
+        t = O.time
+        due = [k for k, t_next in enumerate(self.next_due_s) if force or t >= t_next - 1e-12]
+        if not due:
+            return
+        state = State(self.built)
+        for k in due:
+            self.reporters[k].report(state, self.writer)
+            self.next_due_s[k] = t + self.reporters[k].interval_s
+        self.reports += 1
+
+    def finish(self):
+        state = State(self.built)
+        self(force=True)
+        for r in self.reporters:
+            r.finish(state, self.writer)

@@ -1,0 +1,54 @@
+"""Run a built scene to its end time (or to rest), printing progress, then close its file."""
+import math
+import sys
+import time
+
+
+class Progress:
+    """Prints simulated time, % done, wall time, ETA and steps per second."""
+
+    def __init__(self, end_time_s, stream=sys.stdout):
+        from yade import O
+        self.end_time_s = end_time_s
+        self.stream = stream
+        self.t0_wall = time.time()
+        self.iter0 = O.iter
+        self.time0 = O.time
+
+    def __call__(self):
+        from yade import O
+        wall = time.time() - self.t0_wall
+        done = (O.time - self.time0) / max(self.end_time_s - self.time0, 1e-300)
+        rate = (O.iter - self.iter0) / wall if wall > 0 else 0.0
+        eta = wall * (1 - done) / done if done > 0 else math.inf
+        print(f"[progress] t={O.time:.4g} s ({100 * done:.1f} %) wall={wall:.1f} s "
+              f"ETA={eta:.0f} s {rate:.0f} steps/s", file=self.stream, flush=True)
+
+
+def run(built, end_time_s=None, progress=True):
+    """Advance ``O`` to ``end_time_s`` (the scene's by default), or until the static check
+    pauses it; report the final state and close the HDF5 file."""
+    from yade import O, PyRunner
+    import __main__
+    scene = built.scene
+    end = scene.run.end_time_s if end_time_s is None else end_time_s
+    if progress:
+        __main__._debrisflow_progress = Progress(end)
+        O.engines = O.engines + [PyRunner(command="_debrisflow_progress()",
+                                          realPeriod=scene.outputs.progress_interval_wall_s,
+                                          label="progress")]
+    steps = max(0, int(math.ceil((end - O.time) / O.dt - 1e-9)))
+    t0 = time.time()
+    O.run(steps, True)
+    wall = time.time() - t0
+    if built.dispatcher is not None:
+        built.dispatcher.finish()
+        if built.breakage is not None:
+            from barrier_builders.breakage import CRITERIA, LOG_FIELDS
+            built.writer.write_array("tables/break_log", built.breakage.log.as_array(), "see fields",
+                                     fields=",".join(LOG_FIELDS), criteria=",".join(CRITERIA))
+        built.writer.set_attr("wall_time_s", wall)
+        built.writer.set_attr("steps", O.iter)
+        built.writer.set_attr("static_reached", built.static_reached)
+        built.writer.close()
+    return wall

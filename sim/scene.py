@@ -1,0 +1,180 @@
+"""A scene is data: a frozen description from which ``sim.build`` assembles the engines.
+
+Components a scene does not name are ``None`` (or empty) and add no engine: a static cable
+test has no debris and no fluid; an unbreakable net gets no breakage check. Every field has a
+unit-bearing name, a default and a check in ``__post_init__``.
+"""
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+
+from barrier_builders.breakage import BondBreakage  # noqa: F401  (re-exported for scene users)
+from barrier_builders.parallel_bond import BondProperties
+from barrier_builders.place import BOND_LAWS
+
+from .geometry import Channel
+from .validate import ParameterError, check_choice, check_int, check_range, non_negative, positive
+
+
+@dataclass(frozen=True)
+class NodeMaterial:
+    """Barrier nodes (SPEC "DEM"): spheres of 0.01 m, wire mass lumped on them; the elastic
+    constants and restitution are for debris-node contacts only."""
+    radius_m: float = 0.005
+    density_kg_m3: float = 5300.0
+    young_Pa: float = 5e6
+    poisson: float = 0.3
+    restitution: float = 0.3
+    friction_coefficient: float = 0.7
+
+    def __post_init__(self):
+        for name in ("radius_m", "density_kg_m3", "young_Pa"):
+            positive(f"node.{name}", getattr(self, name))
+        check_range("node.poisson", self.poisson, -1.0, 0.5, lo_open=True)
+        check_range("node.restitution", self.restitution, 0.0, 1.0, lo_open=True)
+        non_negative("node.friction_coefficient", self.friction_coefficient)
+
+
+@dataclass(frozen=True)
+class Barrier:
+    """A net by registry name (``barrier_builders.barrier_types``) and its bond properties.
+
+    ``net_params`` are the builder's keyword arguments as (name, value) pairs. Components:
+    single wire (Table 3: 2e8, 1e8 Pa), double twist and cable default to 2x and 4x the
+    single wire. ``breakage_max_interval_steps`` bounds the adaptive check interval."""
+    barrier_type: str = "I"
+    net_params: tuple = ()
+    single_wire: BondProperties = BondProperties()
+    double_twist: BondProperties = None
+    cable: BondProperties = None
+    bond_law: str = "parallel_bond"
+    node: NodeMaterial = NodeMaterial()
+    breakage_max_interval_steps: int = 20
+    breakage_margin: float = 0.5
+    wire_strain_stress: tuple = ()
+    wire_diameter_m: float = 0.0
+
+    def __post_init__(self):
+        from barrier_builders.barrier_types import BARRIER_TYPES, barrier_parameters
+        check_choice("barrier_type", self.barrier_type, BARRIER_TYPES)
+        allowed = barrier_parameters(self.barrier_type)
+        for key, value in self.net_params:
+            if key not in allowed:
+                raise ParameterError(f"{key}={value!r}: not a parameter of barrier "
+                                     f"{self.barrier_type!r}; valid choices are {sorted(allowed)}")
+        if self.double_twist is None:
+            object.__setattr__(self, "double_twist", self.single_wire.scaled(2.0))
+        if self.cable is None:
+            object.__setattr__(self, "cable", self.single_wire.scaled(4.0))
+        check_choice("bond_law", self.bond_law, BOND_LAWS)
+        check_int("breakage_max_interval_steps", self.breakage_max_interval_steps, lo=1)
+        check_range("breakage_margin", self.breakage_margin, 0.0, 1.0, lo_open=True)
+
+    @property
+    def props_by_component(self):
+        return {"single_wire": self.single_wire, "double_twist": self.double_twist,
+                "cable": self.cable}
+
+    def build_net(self):
+        from barrier_builders.barrier_types import build_barrier
+        params = dict(self.net_params)
+        params.setdefault("node_radius_m", self.node.radius_m)
+        return build_barrier(self.barrier_type, **params)
+
+
+@dataclass(frozen=True)
+class PointLoad:
+    """A force held constant on the node nearest to each of ``points_m``."""
+    points_m: tuple
+    force_N: tuple
+
+    def __post_init__(self):
+        if not self.points_m:
+            raise ParameterError("point_load.points_m: needs at least one point")
+        for p in self.points_m:
+            if len(p) != 3:
+                raise ParameterError(f"point_load.points_m: {p!r} is not an (x, y, z) point")
+        if len(self.force_N) != 3 or not all(math.isfinite(f) for f in self.force_N):
+            raise ParameterError(f"point_load.force_N={self.force_N!r}: must be a finite (Fx, Fy, Fz)")
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """Where results go and how often. ``h5_path`` empty: no file (interactive use)."""
+    h5_path: str = ""
+    report_interval_s: float = 1e-3
+    snapshot_interval_s: float = 0.0     # 0: snapshots only at the end
+    progress_interval_wall_s: float = 10.0
+    flush_interval_wall_s: float = 30.0
+
+    def __post_init__(self):
+        positive("outputs.report_interval_s", self.report_interval_s)
+        non_negative("outputs.snapshot_interval_s", self.snapshot_interval_s)
+        positive("outputs.progress_interval_wall_s", self.progress_interval_wall_s)
+        positive("outputs.flush_interval_wall_s", self.flush_interval_wall_s)
+
+
+@dataclass(frozen=True)
+class RunControl:
+    """Time stepping and stopping. ``dt_s`` = 0 picks the step from the stiffest thing in the
+    scene times ``dt_safety``; a given ``dt_s`` above that limit is refused unless
+    ``force_dt``. ``static_kinetic_energy_J`` > 0 ends the run once the kinetic energy stays
+    below it (dynamic relaxation); ``local_damping`` is YADE's NewtonIntegrator damping."""
+    end_time_s: float = 1.0
+    dt_s: float = 0.0
+    dt_safety: float = 0.5
+    force_dt: bool = False
+    local_damping: float = 0.0
+    static_kinetic_energy_J: float = 0.0
+    static_check_interval_steps: int = 200
+
+    def __post_init__(self):
+        positive("run.end_time_s", self.end_time_s)
+        non_negative("run.dt_s", self.dt_s)
+        check_range("run.dt_safety", self.dt_safety, 0.0, 1.0, lo_open=True)
+        check_range("run.local_damping", self.local_damping, 0.0, 1.0, hi_open=True)
+        non_negative("run.static_kinetic_energy_J", self.static_kinetic_energy_J)
+        check_int("run.static_check_interval_steps", self.static_check_interval_steps, lo=1)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What is simulated. ``None`` components are absent and cost nothing."""
+    name: str = "scene"
+    gravity_m_s2: tuple = (0.0, -9.81, 0.0)
+    channel: Channel = None
+    barrier: Barrier = None
+    point_loads: tuple = ()
+    debris: object = None
+    fluid: object = None
+    outputs: Outputs = Outputs()
+    run: RunControl = RunControl()
+
+    def __post_init__(self):
+        if len(self.gravity_m_s2) != 3:
+            raise ParameterError(f"gravity_m_s2={self.gravity_m_s2!r}: must be (gx, gy, gz)")
+        if self.channel is not None and tuple(self.gravity_m_s2) != self.channel.gravity_m_s2():
+            raise ParameterError("gravity_m_s2 must be channel.gravity_m_s2() in a channel scene; "
+                                 "build the scene with Scene.in_channel")
+        if self.point_loads and self.barrier is None:
+            raise ParameterError("point_loads need a barrier to act on")
+
+    @classmethod
+    def in_channel(cls, channel, **kw):
+        """A scene whose gravity is the channel's tilted gravity (one source for g)."""
+        return cls(channel=channel, gravity_m_s2=channel.gravity_m_s2(), **kw)
+
+    def to_json(self):
+        """The whole description, for the HDF5 file's attributes."""
+        def default(o):
+            if dataclasses.is_dataclass(o):
+                return {"type": type(o).__name__, **dataclasses.asdict(o)}
+            if isinstance(o, float) and not math.isfinite(o):
+                return str(o)
+            return str(o)
+        return json.dumps(dataclasses.asdict(self), default=default, sort_keys=True)
+
+
+__all__ = ["Barrier", "BondProperties", "Channel", "NodeMaterial", "Outputs", "PointLoad",
+           "RunControl", "Scene", "field"]

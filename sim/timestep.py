@@ -1,0 +1,46 @@
+"""The DEM time step from the stiffest thing in the scene.
+
+For bonds the bound is Gershgorin's on the mass-scaled stiffness matrix M^-1/2 K M^-1/2 of
+the linearised net: each node's largest row sum bounds omega_max^2, and the central
+difference scheme is stable for dt < 2 / omega_max. A bond of length L (arm a = L/2 from each
+node to the bond's mid-point) couples, per node i and neighbour j (masses m, inertias J):
+  axial          k_n (1/m_i + 1/sqrt(m_i m_j))
+  shear (w rows) k_s (1/m_i + 1/sqrt(m_i m_j) + a/sqrt(m_i J_i) + a/sqrt(m_i J_j))
+  rotation rows  (k_s a^2 + k_b)/J_i + k_s a (1/sqrt(J_i m_i) + 1/sqrt(J_i m_j))
+                 + |k_s a^2 - k_b|/sqrt(J_i J_j)    (and k_t (1/J_i + 1/sqrt(J_i J_j)) for twist)
+from the energy 1/2 k_s (dw - a (phi_i + phi_j))^2 + 1/2 k_b (phi_j - phi_i)^2 (k_s is the
+objective shear stiffness k_s A of Eq. 17). A node's translational rows add its bonds' axial
+and twice their shear terms (a bond's axis may point anywhere), its rotational rows twice the
+bending and once the twist terms; the bound is therefore conservative, never optimistic.
+"""
+import numpy as np
+
+
+def bond_critical_dt(mass_kg, inertia_kg_m2, bonds, k_axial_N_m, k_shear_N_m, k_bend_Nm,
+                     k_twist_Nm, length_m, free=None):
+    """Gershgorin bound 2/omega_max (s) for a bonded net; ``free`` masks the nodes that move."""
+    m = np.asarray(mass_kg, float)
+    J = np.asarray(inertia_kg_m2, float)
+    b = np.asarray(bonds, int).reshape(-1, 2)
+    if len(b) == 0:
+        return np.inf
+    a = 0.5 * np.asarray(length_m, float)
+    kn, ks, kb, kt = (np.broadcast_to(np.asarray(x, float), a.shape)
+                      for x in (k_axial_N_m, k_shear_N_m, k_bend_Nm, k_twist_Nm))
+    trans = np.zeros(len(m))
+    rot = np.zeros(len(m))
+    for i, j in ((b[:, 0], b[:, 1]), (b[:, 1], b[:, 0])):
+        mi, mj, Ji, Jj = m[i], m[j], J[i], J[j]
+        axial = kn * (1 / mi + 1 / np.sqrt(mi * mj))
+        shear = ks * (1 / mi + 1 / np.sqrt(mi * mj) + a / np.sqrt(mi * Ji) + a / np.sqrt(mi * Jj))
+        bend = ((ks * a**2 + kb) / Ji + ks * a * (1 / np.sqrt(Ji * mi) + 1 / np.sqrt(Ji * mj))
+                + np.abs(ks * a**2 - kb) / np.sqrt(Ji * Jj))
+        twist = kt * (1 / Ji + 1 / np.sqrt(Ji * Jj))
+        np.add.at(trans, i, axial + 2 * shear)
+        np.add.at(rot, i, 2 * bend + twist)
+    rows = np.maximum(trans, rot)
+    if free is not None:
+        rows = rows[np.asarray(free, bool)]
+    omega_max = np.sqrt(rows.max()) if rows.size else 0.0
+    return 2.0 / omega_max if omega_max > 0 else np.inf
+
