@@ -87,8 +87,8 @@ class BondBreakage:
     def _record(self, O, bonds, criteria, sigma, tau):
         if len(bonds) == 0:
             return
-        pos = np.array([tuple(O.bodies[int(a)].state.pos + O.bodies[int(b)].state.pos)
-                        for a, b in self.placed.bond_body_ids[bonds]]).reshape(-1, 2, 3).mean(axis=1)
+        pos = 0.5 * np.array([tuple(O.bodies[int(a)].state.pos + O.bodies[int(b)].state.pos)
+                              for a, b in self.placed.bond_body_ids[bonds]]).reshape(-1, 3)
         for k, b in enumerate(bonds):
             self.log.rows.append((O.time, O.iter, b, self.placed.component[b], self.placed.cable_id[b],
                                   *pos[k], criteria[k], sigma[k], tau[k]))

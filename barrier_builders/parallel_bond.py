@@ -42,8 +42,8 @@ class BondProperties:
         else:
             positive("k_n_per_area_N_m3", self.k_n_per_area_N_m3)
         positive("shear_to_normal", self.shear_to_normal)
-        check_range("sigma_c_Pa", self.sigma_c_Pa, lo=0.0, lo_open=True)
-        check_range("tau_c_Pa", self.tau_c_Pa, lo=0.0, lo_open=True)
+        check_range("sigma_c_Pa", self.sigma_c_Pa, lo=0.0, lo_open=True, allow_inf=True)
+        check_range("tau_c_Pa", self.tau_c_Pa, lo=0.0, lo_open=True, allow_inf=True)
         check_range("radius_multiplier", self.radius_multiplier, lo=0.0, hi=1.0, lo_open=True)
 
     @property

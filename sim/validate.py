@@ -6,13 +6,13 @@ class ParameterError(ValueError):
     """A scene or builder parameter outside its allowed range or choices."""
 
 
-def check_range(name, value, lo=None, hi=None, lo_open=False, hi_open=False):
+def check_range(name, value, lo=None, hi=None, lo_open=False, hi_open=False, allow_inf=False):
     """Return ``value`` if lo <= value <= hi (open ends where asked), else raise ParameterError."""
     try:
         v = float(value)
     except (TypeError, ValueError):
         raise ParameterError(f"{name}={value!r}: must be a number") from None
-    if not math.isfinite(v):
+    if math.isnan(v) or (math.isinf(v) and not allow_inf):
         raise ParameterError(f"{name}={value!r}: must be finite")
     bad_lo = lo is not None and (v <= lo if lo_open else v < lo)
     bad_hi = hi is not None and (v >= hi if hi_open else v > hi)

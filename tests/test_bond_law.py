@@ -1,0 +1,161 @@
+"""Tier 2: one parallel bond in YADE, pulled, sheared, bent and twisted, and broken.
+
+The elastic checks compare the bond's force or moment with the analytic increment of Eqs.
+17-19 (k_n A du, k_s A du_s, k_n I dtheta, k_s J dtheta) for a displacement or rotation
+imposed at constant rate; the increments are small (1e-8 of the length), so the geometric
+terms that the increments neglect are below 1e-8 relative and the tolerance 1e-6 holds.
+"""
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("yade")
+
+from barrier_builders.breakage import CRITERIA
+from barrier_builders.parallel_bond import BondProperties, section
+from sim.build import build
+from sim.scene import Barrier, RunControl, Scene
+
+LENGTH_M = 0.02
+RADIUS_M = 0.005
+K_N = 2e8           # N/m^3, the single wire of Table 3
+SIGMA_C = 1e8       # Pa
+AREA, INERTIA, POLAR = section(RADIUS_M)
+
+
+def one_bond(sigma_c=math.inf, tau_c=math.inf, max_interval=20, anchor_edges=("left",)):
+    from yade import O
+    props = BondProperties(k_n_per_area_N_m3=K_N, sigma_c_Pa=sigma_c, tau_c_Pa=tau_c)
+    scene = Scene(name="one_bond", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="chain",
+                                  net_params=(("node_count", 2), ("spacing_m", LENGTH_M),
+                                              ("anchor_edges", anchor_edges)),
+                                  single_wire=props, breakage_max_interval_steps=max_interval),
+                  run=RunControl(end_time_s=1.0))
+    built = build(scene)
+    a, b = (int(i) for i in built.placed.bond_body_ids[0])
+    moving = O.bodies[b].state
+    moving.blockedDOFs = "xyzXYZ"
+    return built, O.interactions[a, b], moving
+
+
+def drive(state, steps, vel=(0, 0, 0), ang_vel=(0, 0, 0)):
+    """Impose a rate for ``steps`` steps, then one still step so the law sees the end state."""
+    from yade import O
+    state.vel, state.angVel = vel, ang_vel
+    for _ in range(steps):
+        O.step()
+    state.vel, state.angVel = (0, 0, 0), (0, 0, 0)
+    O.step()
+    return steps * O.dt
+
+
+def rel_err(value, expected):
+    return abs(value - expected) / abs(expected)
+
+
+def test_pull_gives_axial_stiffness_times_elongation():
+    built, inter, moving = one_bond()
+    t = drive(moving, 50, vel=(0, 0, 1e-4))      # along the bond (z)
+    f_n = inter.phys.normalForce.dot(inter.geom.normal)
+    assert rel_err(-f_n, K_N * AREA * 1e-4 * t) < 1e-6
+
+
+def test_shear_gives_shear_stiffness_times_displacement():
+    built, inter, moving = one_bond()
+    t = drive(moving, 50, vel=(1e-4, 0, 0))
+    assert rel_err(inter.phys.shearForce.norm(), K_N * AREA * 1e-4 * t) < 1e-6
+
+
+def test_bending_gives_k_n_I_times_rotation_and_the_midpoint_shear():
+    built, inter, moving = one_bond()
+    t = drive(moving, 50, ang_vel=(0, 1e-2, 0))   # about y, normal to the bond
+    theta = 1e-2 * t
+    assert rel_err(inter.phys.moment_bending.norm(), K_N * INERTIA * theta) < 1e-6
+    # rotating one end by theta moves the bond's mid-point by theta L/2 relative to it
+    assert rel_err(inter.phys.shearForce.norm(), K_N * AREA * theta * LENGTH_M / 2) < 1e-6
+
+
+def test_twist_gives_k_s_J_times_rotation():
+    built, inter, moving = one_bond()
+    t = drive(moving, 50, ang_vel=(0, 0, 1e-2))   # about the bond axis
+    assert rel_err(inter.phys.moment_twist.norm(), K_N * POLAR * 1e-2 * t) < 1e-6
+    assert inter.phys.shearForce.norm() < 1e-12
+
+
+def pull_until_broken(built, inter, moving, vel=(0, 0, 0), ang_vel=(0, 0, 0), max_steps=200000):
+    from yade import O
+    moving.vel, moving.angVel = vel, ang_vel
+    peak_tension = 0.0
+    for _ in range(max_steps):
+        O.step()
+        if not inter.isReal:
+            return peak_tension
+        peak_tension = max(peak_tension, -inter.phys.normalForce.dot(inter.geom.normal))
+    raise AssertionError("the bond never broke")
+
+
+def test_pure_tension_breaks_at_sigma_c_A_natively():
+    built, inter, moving = one_bond(sigma_c=SIGMA_C, tau_c=SIGMA_C)
+    peak = pull_until_broken(built, inter, moving, vel=(0, 0, 0.05))
+    # the last force the bond carried is within one step's increment of the limit
+    step_increment = K_N * AREA * 0.05 * built.dt_s
+    assert SIGMA_C * AREA - step_increment <= peak <= SIGMA_C * AREA
+    built.breakage()
+    log = built.breakage.log.as_array()
+    assert len(log) == 1 and CRITERIA[int(log[0, 8])] == "tension_native"
+
+
+# Bending alone reaches sigma_c at theta = sigma_c / (k_n R): 100 rad for the Table 3 wire,
+# so the bending tests take a weak bond (0.1 rad) and bend it purely: both ends turn
+# opposite ways, which leaves the mid-point where it is (no shear).
+WEAK_SIGMA_C = 1e5
+
+
+def turn_first_end(built, ang_vel_y):
+    """Turn the first node at -ang_vel_y; the test turns the second at +ang_vel_y."""
+    from yade import O
+    first = O.bodies[int(built.placed.bond_body_ids[0, 0])].state
+    first.blockedDOFs = "xyzXYZ"
+    first.angVel = (0, -ang_vel_y, 0)
+
+
+def test_bending_breaks_by_sigma_max_within_the_check_delay():
+    built, inter, moving = one_bond(sigma_c=WEAK_SIGMA_C, tau_c=math.inf, anchor_edges=())
+    turn_first_end(built, 1.0)
+    pull_until_broken(built, inter, moving, ang_vel=(0, 1.0, 0))
+    log = built.breakage.log.as_array()
+    assert len(log) == 1 and CRITERIA[int(log[0, 8])] == "sigma_max"
+    # utilisation at the check that broke it: >= 1 and past 1 by less than 1 % of the load
+    assert 1.0 <= log[0, 9] / WEAK_SIGMA_C < 1.01
+
+
+def test_tension_with_bending_breaks_below_the_pure_tension_limit():
+    """Eq. 22: sigma_max adds |M_s| R / I to the axial stress, so a bent bond fails at a
+    lower axial force than sigma_c A."""
+    built, inter, moving = one_bond(sigma_c=WEAK_SIGMA_C, tau_c=math.inf, anchor_edges=())
+    turn_first_end(built, 1.0)
+    peak = pull_until_broken(built, inter, moving, vel=(0, 0, 5e-5), ang_vel=(0, 1.0, 0))
+    assert 0 < peak < 0.9 * WEAK_SIGMA_C * AREA
+    log = built.breakage.log.as_array()
+    assert CRITERIA[int(log[0, 8])] == "sigma_max"
+    assert 1.0 <= log[0, 9] / WEAK_SIGMA_C < 1.01
+
+
+def test_broken_bond_is_not_recreated_by_the_collider():
+    from yade import O
+    built, inter, moving = one_bond(sigma_c=SIGMA_C, tau_c=SIGMA_C)
+    pull_until_broken(built, inter, moving, vel=(0, 0, 0.05))
+    moving.vel = (0, 0, -0.05)      # push the nodes back towards (and past) each other
+    ids = built.placed.bond_body_ids[0]
+    for _ in range(4000):
+        O.step()
+    assert not O.interactions.has(int(ids[0]), int(ids[1])) or not O.interactions[int(ids[0]), int(ids[1])].isReal
+
+
+def test_no_breakage_engine_for_an_unbreakable_net():
+    from yade import O
+    built, _, _ = one_bond()
+    assert built.breakage is None
+    assert "bond_breakage" not in [e.label for e in O.engines]
