@@ -83,7 +83,7 @@ foam_env
 [[ -n "${WM_DIR:-}" && -d "$WM_DIR" ]] || { echo "build_solver: sourcing $FOAM_TREE/etc/bashrc failed" >&2; exit 1; }
 
 # 4. wmake's tools
-if [[ ! -x "$WM_DIR/platforms/$WM_ARCH$WM_COMPILER/wmkdep" && ! -x "$WM_DIR/platforms/$WM_ARCH$WM_COMPILER/wmkdepend" ]]; then
+if [[ ! -x "$WM_PROJECT_DIR/platforms/tools/$WM_ARCH$WM_COMPILER/wmkdepend" ]]; then
   log "building wmake tools"
   (cd "$WM_DIR/src" && ./Allmake >/dev/null)
 else
@@ -115,7 +115,7 @@ else
   rm -rf "$BUILD"; mkdir -p "$BUILD"
   (cd "$SOLVER_SRC" && tar --exclude='./Make/linux*' -cf - .) | (cd "$BUILD" && tar -xf -)
   export FOAM_APPBIN="$BUILD"
-  (cd "$BUILD" && wmake 2>&1 | tee "$BUILD/wmake.log" | grep -E "error|Error|warning: unused" || true)
+  (cd "$BUILD" && wmake 2>&1 | tee "$BUILD/wmake.log" | grep -E " error: |Error [0-9]" || true)
   if [[ ! -x "$BUILD/debrisInterFoam" ]]; then
     echo "build_solver: compilation failed, see $BUILD/wmake.log:" >&2
     tail -30 "$BUILD/wmake.log" >&2
