@@ -30,8 +30,9 @@ def solver_built():
 from .spec import FluidSpec, Phase  # noqa: E402
 from .case import FluidCase, write_box_case, write_channel_case  # noqa: E402
 from .foam import foam_env, run_foam  # noqa: E402
+from .client import FluidClient, FluidSolverError, FluidState  # noqa: E402
 
 
 __all__ = ["solver_path", "solver_built", "cache_dir", "FluidSpec", "Phase", "FluidCase",
            "write_box_case", "write_channel_case", "foam_env", "run_foam", "FluidClient",
-           "FluidSolverError"]
+           "FluidSolverError", "FluidState"]

@@ -19,6 +19,7 @@
         const scalar remaining = tTarget - runTime.value();
         const label nSub = max(label(1), label(std::ceil(remaining/dtFree*(1.0 - 1e-10))));
         runTime.setDeltaT(remaining/nSub, false);
+        landed = (nSub == 1);
     }
     else if (adjustTimeStep)
     {
