@@ -316,6 +316,13 @@ snGradSchemes   { default corrected; }
         $p_rgh;
         relTol          0;
     }}
+    "pcorr.*"       // interFoam's correctPhi (debrisInterFoam does not use it)
+    {{
+        solver          PCG;
+        preconditioner  DIC;
+        tolerance       1e-8;
+        relTol          0;
+    }}
     "U.*"
     {{
         solver          smoothSolver;
