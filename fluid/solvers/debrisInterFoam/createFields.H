@@ -58,6 +58,31 @@ volVectorField Us
 
 #include "checkExchangeFields.H"
 
+// Cell velocity after the pressure solve (pEqn.H): "momentum" is interFoam's reconstruction,
+// "flux" reconstructs epsf*U from the face fluxes (needed where epsf or Ksl jump), "auto" takes
+// "flux" in coupled mode or when the start fields hold particles (epsf < 1 or Ksl > 0 somewhere).
+const word cellVelocity(debrisProperties.lookupOrDefault<word>("cellVelocity", "auto"));
+if (cellVelocity != "auto" && cellVelocity != "flux" && cellVelocity != "momentum")
+{
+    FatalIOErrorInFunction(debrisProperties)
+        << "cellVelocity " << cellVelocity << ": valid choices are auto, flux, momentum"
+        << exit(FatalIOError);
+}
+const bool fluxVelocity
+(
+    cellVelocity == "flux"
+ || (
+        cellVelocity == "auto"
+     && (
+            args.found("coupled")
+         || gMin(epsf.primitiveField()) < 1.0
+         || gMax(Ksl.primitiveField()) > 0.0
+        )
+    )
+);
+Info<< "Cell velocity from " << (fluxVelocity ? "face fluxes" : "momentum (interFoam)")
+    << nl << endl;
+
 surfaceScalarField epsff("epsff", fvc::interpolate(epsf));
 
 // phi: face flux of epsf*U (what continuity, alpha and momentum transport use)

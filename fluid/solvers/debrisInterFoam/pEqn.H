@@ -7,11 +7,19 @@
 
     volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p_rgh));
 
-    // Interstitial flux; ddtCorr compares with the old interstitial flux phiU^{n-1}
+    // Interstitial predicted flux. The old-time momentum in HbyA, rAU*rhoEps^{n-1}*U^{n-1}/dt,
+    // reaches the faces by interpolation; the correction replaces it by the old face flux.
+    // Momentum mode: interFoam's limited ddtCorr. Flux mode: the full replacement, since the
+    // flux-reconstructed U^{n-1} legitimately differs from phiU^{n-1} at epsf jumps and a
+    // partial correction would make the steady state depend on deltaT.
     surfaceScalarField phiHbyAi
     (
         "phiHbyAi",
-        fvc::flux(HbyA) + fvc::interpolate(rhoEps*rAU)*fvc::ddtCorr(U, phiU)
+        fluxVelocity
+      ? fvc::flux(HbyA)
+      + fvc::interpolate(rhoEps.oldTime()*rAU)/runTime.deltaT()
+       *(phiU.oldTime() - fvc::flux(U.oldTime()))
+      : fvc::flux(HbyA) + fvc::interpolate(rhoEps*rAU)*fvc::ddtCorr(U, phiU)
     );
 
     if (p_rgh.needReference())
@@ -52,8 +60,19 @@
 
             p_rgh.relax();
 
-            // reconstruct the interstitial velocity from the interstitial face forces
-            U = HbyA + rAU*fvc::reconstruct((phig - p_rghEqn.flux()/epsff)/rAUf);
+            if (fluxVelocity)
+            {
+                // Cell velocity from the face fluxes: the superficial velocity epsf*U is what
+                // is continuous across epsf and Ksl jumps; reconstruct it, divide by the
+                // cell's own epsf. The momentum form below leaves an undamped odd-even mode
+                // in U next to such jumps (face interpolation cannot see it).
+                U = fvc::reconstruct(phi)/epsf;
+            }
+            else
+            {
+                // interFoam's: the interstitial velocity from the interstitial face forces
+                U = HbyA + rAU*fvc::reconstruct((phig - p_rghEqn.flux()/epsff)/rAUf);
+            }
             U.correctBoundaryConditions();
         }
     }
