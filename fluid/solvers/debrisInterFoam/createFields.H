@@ -100,6 +100,7 @@ surfaceScalarField phiU
     phi/epsff
 );
 phiU.oldTime();
+phi.oldTime();           // flux mode carries the old flux into phiHbyA
 
 Info<< "Reading transportProperties\n" << endl;
 immiscibleIncompressibleTwoPhaseMixture mixture(U, phi);
