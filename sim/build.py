@@ -38,6 +38,7 @@ class Built:
     dt_limit_s: float = math.inf
     load_body_ids: tuple = ()
     static_check: object = None
+    kinetic_damping: object = None
     static_reached: bool = False
 
 
@@ -116,20 +117,69 @@ def default_reporters(scene):
 
 
 class StaticCheck:
-    """Pause the run once the kinetic energy has stayed below the threshold for two checks."""
+    """Pause the run once it has met the run's static criteria at two consecutive checks."""
 
-    def __init__(self, built, threshold_J):
-        self.built, self.threshold, self.below = built, threshold_J, 0
+    def __init__(self, built, run):
+        self.built, self.run, self.below = built, run, 0
+        self.kinetic_energy_J = self.unbalanced_ratio = math.inf
 
     def __call__(self):
         from yade import O, utils
-        if utils.kineticEnergy() < self.threshold:
-            self.below += 1
-            if self.below >= 2:
-                self.built.static_reached = True
-                O.pause()
+        self.kinetic_energy_J = utils.kineticEnergy()
+        self.unbalanced_ratio = utils.unbalancedForce()
+        ok = ((self.run.static_kinetic_energy_J <= 0 or self.kinetic_energy_J < self.run.static_kinetic_energy_J)
+              and (self.run.static_unbalanced_ratio <= 0 or self.unbalanced_ratio < self.run.static_unbalanced_ratio))
+        self.below = self.below + 1 if ok else 0
+        if self.below >= 2:
+            self.built.static_reached = True
+            O.pause()
+
+
+class KineticDamping:
+    """Dynamic relaxation's kinetic damping: whenever the kinetic energy drops after a rise,
+    the motion has passed an energy peak; all velocities are set to zero there."""
+
+    def __init__(self, body_ids):
+        self.body_ids = [int(i) for i in body_ids]
+        self.last_J = 0.0
+        self.resets = 0
+
+    def __call__(self):
+        from yade import O, utils
+        ke = utils.kineticEnergy()
+        if ke < self.last_J:
+            for i in self.body_ids:
+                st = O.bodies[i].state
+                st.vel = st.angVel = (0.0, 0.0, 0.0)
+            self.resets += 1
+            self.last_J = 0.0
         else:
-            self.below = 0
+            self.last_J = ke
+
+
+def scale_masses_for_relaxation(placed, gravity_m_s2):
+    """Dynamic relaxation: give each free node mass and inertia proportional to its own
+    translational and rotational stiffness, so one step suits every node; hold the true
+    weights as permanent forces (gravity then leaves NewtonIntegrator)."""
+    from yade import O, Vector3
+    ids = placed.body_ids
+    free = ~placed.net.anchored
+    local = np.searchsorted(ids, placed.bond_body_ids)
+    k = np.array([(i.phys.kn, i.phys.ks, i.phys.kr, i.phys.ktw) for i in
+                  (O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids)]).reshape(-1, 4)
+    arm = 0.5 * placed.initial_length_m
+    k_shear = k[:, 1] * (2 * placed.net.node_radius_m) / placed.initial_length_m
+    k_trans = np.zeros(len(ids))
+    k_rot = np.zeros(len(ids))
+    for end in (0, 1):
+        np.add.at(k_trans, local[:, end], k[:, 0] + 2 * k_shear)
+        np.add.at(k_rot, local[:, end], 2 * (k_shear * arm**2 + k[:, 2]) + k[:, 3])
+    g = np.asarray(gravity_m_s2, float)  # masses below are for a step of order 1 (fictitious) s
+    for n in np.flatnonzero(free):
+        st = O.bodies[int(ids[n])].state
+        O.forces.setPermF(int(ids[n]), Vector3(*(st.mass * g)))
+        st.mass = k_trans[n]
+        st.inertia = Vector3(*([k_rot[n]] * 3))
 
 
 def build(scene, reporters=None):
@@ -155,8 +205,12 @@ def build(scene, reporters=None):
                                      label="collider"),
                interaction]
     O.engines = engines  # bonds are created through the interaction loop's functors
+    gravity = tuple(scene.gravity_m_s2)
     if scene.barrier is not None:
         _barrier(scene, built)
+        if scene.run.relaxation == "mass_scaled":
+            scale_masses_for_relaxation(built.placed, gravity)
+            gravity = (0.0, 0.0, 0.0)
     if scene.point_loads:
         engines += _point_loads(scene, built)
     if built.breakage is not None:
@@ -173,10 +227,14 @@ def build(scene, reporters=None):
         period = max(1, int(min(r.interval_s for r in chosen) / built.dt_s)) if chosen else 1
         engines.append(PyRunner(command="_debrisflow_built.dispatcher()", iterPeriod=period,
                                 label="reporters"))
-    engines.append(NewtonIntegrator(gravity=tuple(scene.gravity_m_s2), damping=scene.run.local_damping,
+    engines.append(NewtonIntegrator(gravity=gravity, damping=scene.run.local_damping,
                                     label="newton"))
-    if scene.run.static_kinetic_energy_J > 0:
-        built.static_check = StaticCheck(built, scene.run.static_kinetic_energy_J)
+    if scene.run.relaxation != "none":
+        built.kinetic_damping = KineticDamping(built.placed.body_ids[~built.placed.net.anchored])
+        engines.append(PyRunner(command="_debrisflow_built.kinetic_damping()", iterPeriod=1,
+                                label="kinetic_damping"))
+    if scene.run.static:
+        built.static_check = StaticCheck(built, scene.run)
         engines.append(PyRunner(command="_debrisflow_built.static_check()",
                                 iterPeriod=scene.run.static_check_interval_steps, label="static_check"))
     O.engines = engines

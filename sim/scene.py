@@ -115,19 +115,30 @@ class Outputs:
         positive("outputs.flush_interval_wall_s", self.flush_interval_wall_s)
 
 
+RELAXATION = ("none", "mass_scaled")
+
+
 @dataclass(frozen=True)
 class RunControl:
     """Time stepping and stopping. ``dt_s`` = 0 picks the step from the stiffest thing in the
     scene times ``dt_safety``; a given ``dt_s`` above that limit is refused unless
-    ``force_dt``. ``static_kinetic_energy_J`` > 0 ends the run once the kinetic energy stays
-    below it (dynamic relaxation); ``local_damping`` is YADE's NewtonIntegrator damping."""
+    ``force_dt``. A static run (dynamic relaxation) ends once, at two consecutive checks, the
+    kinetic energy is below ``static_kinetic_energy_J`` and YADE's unbalanced-force ratio
+    below ``static_unbalanced_ratio`` (each criterion used where > 0). ``relaxation`` =
+    "mass_scaled" is dynamic relaxation: every free node gets the mass and inertia of its own
+    stiffness (Jacobi scaling, so one step suits all of them; the static answer does not
+    depend on masses, and gravity keeps the true weights as permanent forces) and kinetic
+    damping stops all motion at each kinetic-energy peak. ``local_damping`` is YADE's
+    NewtonIntegrator damping."""
     end_time_s: float = 1.0
     dt_s: float = 0.0
     dt_safety: float = 0.5
     force_dt: bool = False
     local_damping: float = 0.0
     static_kinetic_energy_J: float = 0.0
+    static_unbalanced_ratio: float = 0.0
     static_check_interval_steps: int = 200
+    relaxation: str = "none"
 
     def __post_init__(self):
         positive("run.end_time_s", self.end_time_s)
@@ -135,7 +146,13 @@ class RunControl:
         check_range("run.dt_safety", self.dt_safety, 0.0, 1.0, lo_open=True)
         check_range("run.local_damping", self.local_damping, 0.0, 1.0, hi_open=True)
         non_negative("run.static_kinetic_energy_J", self.static_kinetic_energy_J)
+        non_negative("run.static_unbalanced_ratio", self.static_unbalanced_ratio)
         check_int("run.static_check_interval_steps", self.static_check_interval_steps, lo=1)
+        check_choice("run.relaxation", self.relaxation, RELAXATION)
+
+    @property
+    def static(self):
+        return self.static_kinetic_energy_J > 0 or self.static_unbalanced_ratio > 0
 
 
 @dataclass(frozen=True)

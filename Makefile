@@ -1,0 +1,20 @@
+# The two commands a newcomer needs: `make demo` and `make test`. Both run `make setup` first,
+# which installs what is missing and does nothing when everything is already there.
+PY := /usr/bin/python3
+export WM_PROJECT_DIR := /usr/share/openfoam
+
+.PHONY: setup test demo plots bench
+
+setup:
+	bash tools/setup.sh
+
+test: setup
+	$(PY) -m pytest -q tests
+
+demo: setup
+	mkdir -p results
+	cd results && yade -n -x ../yade_scripts/cable_load_test.py
+	$(PY) -m studies.plot_cable_test results/cable_load_test_cable3.h5 results/cable_load_test_cable3.png
+
+bench: setup
+	$(PY) -m bench.run_all

@@ -1,0 +1,87 @@
+"""Tier 2: statics of bonded nets against theory — a cantilever chain and a hanging net.
+
+Convergence (dynamic relaxation: mass scaling and kinetic damping, ``RunControl``): the run
+stops when, at two consecutive checks, YADE's unbalanced-force ratio (mean resultant force on
+free bodies over mean interaction force) is below the stated ratio; the residual force is
+then that fraction of the load, inside the tolerances below.
+"""
+import numpy as np
+import pytest
+
+pytest.importorskip("yade")
+
+from barrier_builders.parallel_bond import BondProperties, section
+from sim.build import build
+from sim.run import run
+from sim.scene import Barrier, Outputs, PointLoad, RunControl, Scene
+
+K_N = 2e8
+RADIUS_M = 0.005
+AREA, INERTIA, _ = section(RADIUS_M)
+
+
+def relax_run(**kw):
+    kw.setdefault("static_unbalanced_ratio", 1e-4)
+    return RunControl(end_time_s=1e7, dt_safety=0.9, relaxation="mass_scaled",
+                      static_check_interval_steps=100, **kw)
+
+
+def test_cantilever_chain_matches_discrete_beam_theory(tmp_path):
+    """Chain of N bonds of length L along z, first node clamped, tip load P along x.
+
+    Each bond is a shear spring k_s A at its mid-point and a bending spring k_n I; with the
+    tip load the shear force is P in every bond and the bending moment at bond k is P a_k,
+    a_k = (k - 1/2) L the distance from the bond's mid-point to the tip. Castigliano on
+    U = sum P^2 / (2 k_s A) + sum (P a_k)^2 / (2 k_n I) gives
+        tip deflection  delta = N P / (k_s A) + P L^2 (N^3/3 - N/12) / (k_n I)
+        tip rotation    theta = P L (N^2 / 2) / (k_n I)          (sum of a_k = N^2 L / 2)
+    (the continuous-beam limit with EI = k_n I L, plus the bonds' shear compliance).
+    The load is small (delta / length ~ 1e-4), so geometric nonlinearity is ~1e-8."""
+    from yade import O
+    n_bonds, length = 5, 0.02
+    load_N = 1e-5
+    tip = (0.0, RADIUS_M, n_bonds * length)
+    scene = Scene(name="cantilever", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="chain",
+                                  net_params=(("node_count", n_bonds + 1), ("spacing_m", length)),
+                                  single_wire=BondProperties(k_n_per_area_N_m3=K_N, sigma_c_Pa=np.inf,
+                                                             tau_c_Pa=np.inf)),
+                  point_loads=(PointLoad(points_m=(tip,), force_N=(load_N, 0.0, 0.0)),),
+                  outputs=Outputs(h5_path=str(tmp_path / "cantilever.h5"), report_interval_s=1e3),
+                  run=relax_run())
+    built = build(scene)
+    run(built, progress=False)
+    assert built.static_reached
+    st = O.bodies[int(built.placed.body_ids[-1])].state
+    delta = st.pos[0] - tip[0]
+    theta = st.ori.toRotationVector()[1]
+    k_sA, k_nI = K_N * AREA, K_N * INERTIA
+    delta_theory = n_bonds * load_N / k_sA + load_N * length**2 * (n_bonds**3 / 3 - n_bonds / 12) / k_nI
+    theta_theory = load_N * length * n_bonds**2 / 2 / k_nI
+    assert abs(delta / delta_theory - 1) < 0.02
+    assert abs(theta / theta_theory - 1) < 0.02
+
+
+def test_hanging_net_reaction_equals_weight(tmp_path):
+    """A hexagonal net anchored along its top edge, under gravity: at rest the bonds' pull
+    on the anchors balances the weight of the free nodes (to the relaxation tolerance)."""
+    from yade import O
+    import h5py
+    g = (0.0, -9.81, 0.0)
+    scene = Scene(name="hanging", gravity_m_s2=g,
+                  barrier=Barrier(barrier_type="hexagonal",
+                                  net_params=(("width_m", 0.24), ("height_m", 0.2), ("x0_m", 0.0),
+                                              ("anchor_edges", ("top",)))),
+                  outputs=Outputs(h5_path=str(tmp_path / "hanging.h5"), report_interval_s=1e3),
+                  run=relax_run(static_unbalanced_ratio=1e-8))
+    built = build(scene)
+    placed = built.placed
+    true_mass = placed.net.node_count * 5300 * 4 / 3 * np.pi * RADIUS_M**3
+    weight = (placed.net.node_count - np.count_nonzero(placed.net.anchored)) * true_mass / placed.net.node_count * 9.81
+    run(built, progress=False)
+    assert built.static_reached
+    with h5py.File(scene.outputs.h5_path) as f:
+        reaction = f["series/anchors/reaction_N"][-1]
+        assert f["series/anchors/reaction_N"].attrs["units"] == "N"
+    assert abs(reaction[1] - weight) / weight < 1e-6
+    assert np.hypot(reaction[0], reaction[2]) / weight < 1e-6
