@@ -381,7 +381,8 @@ sigma           {_fmt(fluid.surface_tension_N_m)};
     _write(case / "constant" / "g", "uniformDimensionedVectorField", "constant", "g",
            f"dimensions      [0 1 -2 0 0 0 0];\nvalue           {_vec(gravity)};\n")
     dp = (f"epsfMin         {_fmt(fluid.eps_f_min)};\n"
-          f"maxVelocity     {_fmt(fluid.max_velocity_m_s)};\n")
+          f"maxVelocity     {_fmt(fluid.max_velocity_m_s)};\n"
+          f"pressureForm    {fluid.pressure_form};\n")
     _write(case / "constant" / "debrisProperties", "dictionary", "constant",
            "debrisProperties", dp)
 

@@ -54,6 +54,9 @@ class FluidSpec:
     n_outer_correctors: int = 1
     p_tolerance: float = 1.0e-8         # absolute tolerance of the final p_rgh solve
     p_solver: str = "GAMG"
+    # pressure equation: "auto" (the particle form in coupled mode or with particles in the
+    # start fields, interFoam's otherwise), "particle" or "interFoam" (fluid/solvers/.../pEqn.H)
+    pressure_form: str = "auto"
 
     def __post_init__(self):
         if not isinstance(self.water, Phase) or not isinstance(self.air, Phase):
@@ -77,3 +80,4 @@ class FluidSpec:
         check_int("fluid.n_outer_correctors", self.n_outer_correctors, 1, 50)
         check_range("fluid.p_tolerance", self.p_tolerance, 1e-14, 1e-3)
         check_choice("fluid.p_solver", self.p_solver, {"GAMG", "PCG"})
+        check_choice("fluid.pressure_form", self.pressure_form, {"auto", "particle", "interFoam"})

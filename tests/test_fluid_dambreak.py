@@ -12,6 +12,8 @@ Tolerances:
   a finite time to clear), a shift in T, not a different flow. The best shift dT (least squares)
   must lie in [0, 0.3] and the remaining error at every data point within one cell plus half the
   data grid, dx/a + 1/18.
+- The same holds for the particle form of the pressure equation (pressureForm particle, the
+  form of coupled mode), which must leave particle-free water exactly as interFoam has it.
 - interFoam: with epsf = 1 and Ksl = 0 the equations are interFoam's; the fronts must agree
   within half a cell at every write time and the alpha fields to 1e-6 (time-step noise).
 """
@@ -66,15 +68,24 @@ def runs(tmp_path_factory):
                         fluid, patches, water_boxes=[((0, A_M), (0, 2 * A_M), (0, dx))],
                         end_time_s=3.4 * T_SCALE, write_interval_s=0.1 * T_SCALE)
     shutil.copytree(fc.path, base / "interFoam")
+    shutil.copytree(fc.path, base / "particle")
+    dp = base / "particle" / "constant" / "debrisProperties"
+    dp.write_text(dp.read_text().replace("pressureForm    auto;", "pressureForm    particle;"))
     run_foam([solver], fc.path, timeout_s=120)
+    run_foam([solver], base / "particle", timeout_s=120)
     run_foam(["interFoam"], base / "interFoam", timeout_s=120)
-    fi = type(fc)(base / "interFoam", fc.size_m, fc.n_cells_xyz, fc.gravity_m_s2, fc.fluid,
-                  fc.patches)
-    return fc, fi
+    assert "in the interFoam form" in (fc.path / "log.debrisInterFoam").read_text()
+    assert "in the particle form" in (base / "particle" / "log.debrisInterFoam").read_text()
+
+    def alias(path):
+        return type(fc)(path, fc.size_m, fc.n_cells_xyz, fc.gravity_m_s2, fc.fluid, fc.patches)
+    return {"momentum": fc, "interFoam": alias(base / "interFoam"), "particle": alias(base / "particle")}
 
 
-def test_dambreak_martin_moyce(runs):
-    fc, _ = runs
+@pytest.mark.parametrize("form", ["momentum", "particle"])
+def test_dambreak_martin_moyce(runs, form):
+    fc = runs[form]
+    print(f"\n[{form} form]", end="")
     curve = front_curve(fc)
     Z = np.interp(T_DATA, curve[:, 0], curve[:, 1])
     err = Z - Z_DATA
@@ -102,7 +113,7 @@ def test_dambreak_martin_moyce(runs):
 
 
 def test_dambreak_equals_interfoam(runs):
-    fc, fi = runs
+    fc, fi = runs["momentum"], runs["interFoam"]
     a, b = front_curve(fc), front_curve(fi)
     assert a.shape == b.shape and len(a) >= 30
     assert np.allclose(a[:, 0], b[:, 0])

@@ -58,21 +58,21 @@ volVectorField Us
 
 #include "checkExchangeFields.H"
 
-// Cell velocity after the pressure solve (pEqn.H): "momentum" is interFoam's reconstruction,
-// "flux" reconstructs epsf*U from the face fluxes (needed where epsf or Ksl jump), "auto" takes
-// "flux" in coupled mode or when the start fields hold particles (epsf < 1 or Ksl > 0 somewhere).
-const word cellVelocity(debrisProperties.lookupOrDefault<word>("cellVelocity", "auto"));
-if (cellVelocity != "auto" && cellVelocity != "flux" && cellVelocity != "momentum")
+// Form of the pressure equation (pEqn.H): "interFoam" exactly, "particle" (superficial face
+// balance, U from the fluxes near particles), "auto": particle in coupled mode or when the start
+// fields hold particles (epsf < 1 or Ksl > 0 somewhere), interFoam otherwise.
+const word pressureForm(debrisProperties.lookupOrDefault<word>("pressureForm", "auto"));
+if (pressureForm != "auto" && pressureForm != "particle" && pressureForm != "interFoam")
 {
     FatalIOErrorInFunction(debrisProperties)
-        << "cellVelocity " << cellVelocity << ": valid choices are auto, flux, momentum"
+        << "pressureForm " << pressureForm << ": valid choices are auto, particle, interFoam"
         << exit(FatalIOError);
 }
-const bool fluxVelocity
+const bool particleForm
 (
-    cellVelocity == "flux"
+    pressureForm == "particle"
  || (
-        cellVelocity == "auto"
+        pressureForm == "auto"
      && (
             args.found("coupled")
          || gMin(epsf.primitiveField()) < 1.0
@@ -80,8 +80,18 @@ const bool fluxVelocity
         )
     )
 );
-Info<< "Cell velocity from " << (fluxVelocity ? "face fluxes" : "momentum (interFoam)")
+Info<< "Pressure equation in the " << (particleForm ? "particle" : "interFoam") << " form"
     << nl << endl;
+
+// Particle zone levels 0..3 (particleZone.H)
+volScalarField nearParticles
+(
+    IOobject("nearParticles", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+    mesh,
+    dimensionedScalar("zero", dimless, 0.0),
+    zeroGradientFvPatchScalarField::typeName
+);
+#include "particleZone.H"
 
 surfaceScalarField epsff("epsff", fvc::interpolate(epsf));
 

@@ -1,41 +1,57 @@
 // Pressure correction. Continuity of the averaged mixture: div(phi) = -d(epsf)/dt, phi the
-// face flux of epsf*U. Two forms of the predicted flux (createFields.H: cellVelocity):
+// face flux of epsf*U. Two forms of the face momentum balance (createFields.H: pressureForm):
 //
-// momentum (interFoam's, used when epsf = 1 and Ksl = 0 everywhere): interstitial flux from
-//   rAU = 1/A interpolated to faces, U from the face forces; weighted by epsff.
+// interFoam form (every face; the only one when epsf = 1 and Ksl = 0 everywhere): interFoam's
+//   interstitial flux from rAU = 1/A and ddtCorr, weighted by epsff; Laplacian epsff*rAUf.
 //
-// flux (wherever particles are): the face momentum balance is written for the superficial
-//   velocity epsf*U, whose normal component is continuous across epsf and Ksl jumps:
+// particle form (faces of the particle zone, particleZone.H: particle cells and the layers
+//   around them): the balance is written for the superficial velocity epsf*U, whose normal
+//   component is continuous across epsf and Ksl jumps,
 //       (1/rAUf0 + Kf) phi/|Sf| = H_f + (rho/dt)_f phi^{n-1}/|Sf| - snGrad(p_rgh) + ...
-//   (H_f: see below) with the drag resistance Kf = interpolate(Ksl/epsf) added in series to the inertial
-//   conductance rAUf0 = interpolate(epsf/A0), A0 = A - Ksl. The drag carried by a face is then
-//   the mean of its cells' drag Ksl*U (exact across a porous edge), the old flux enters as a
-//   flux (no interpolation of old cell velocities), and the steady state does not depend on
-//   deltaT. U is rebuilt from phi. With epsf = 1, Ksl = 0 the conductance is interFoam's rAUf.
+//   with the drag resistance Kf = interpolate(Ksl/epsf) in series with the inertial
+//   conductance rAUf0 = interpolate(epsf/A0), A0 = A - Ksl. A face then carries the mean of its
+//   cells' drag Ksl*U (exact at a porous edge), the old flux enters as a flux, not as
+//   interpolated old cell velocities, and the steady state does not depend on deltaT.
+//
+// Cell velocity: the interFoam form everywhere (rAU times the reconstructed face forces), then
+//   overwritten in the particle zone (except in interface cells, 0.01 <= alpha <= 0.99) by the
+//   superficial velocity rebuilt from the fluxes,
+//   epsf*U = reconstruct(phi). Next to a packing the momentum form multiplies the steep
+//   pressure gradient that balances the drag by the large rAU of the clear cell and leaves an
+//   odd-even mode that face interpolation cannot see; away from particles it is kept because
+//   it is interFoam's (a flux-rebuilt U everywhere slows a dam-break front by a quarter) and
+//   ddtCorr ties it to the fluxes there.
 {
     const volScalarField rAU("rAU", 1.0/UEqn.A());
+    const surfaceScalarField rAUf("rAUf", fvc::interpolate(rAU));
+    const volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p_rgh));
 
-    // Laplacian coefficient and predicted flux, set by either form below
-    surfaceScalarField Dp
-    (
-        IOobject("Dp", runTime.timeName(), mesh),
-        mesh,
-        dimensionedScalar(dimTime*dimVolume/dimMass, Zero)
-    );
+    // interFoam form on every face: interstitial flux, ddtCorr against the old interstitial
+    // flux phiU^{n-1}, weighted by epsff
+    surfaceScalarField Dp("Dp", epsff*rAUf);
     surfaceScalarField phiHbyA
     (
-        IOobject("phiHbyA", runTime.timeName(), mesh),
-        mesh,
-        dimensionedScalar(phi.dimensions(), Zero)
+        "phiHbyA",
+        epsff*(fvc::flux(HbyA) + fvc::interpolate(rhoEps*rAU)*fvc::ddtCorr(U, phiU))
     );
-    tmp<volVectorField> tHbyA;
-    tmp<surfaceScalarField> tphig;
+    surfaceScalarField phig
+    (
+        "phig",
+        epsff*(mixture.surfaceTensionForce() - ghf*fvc::snGrad(rho))*rAUf*mesh.magSf()
+    );
 
-    if (fluxVelocity)
+    if (particleForm)
     {
+        // particle form on faces touching zone level >= 2 (wf = 1)
+        const surfaceScalarField wf
+        (
+            "wf",
+            pos0(fvc::interpolate(nearParticles) - 1.25)
+        );
+
         const volScalarField A0("A0", UEqn.A() - Ksl);
         const surfaceScalarField rAUf0("rAUf0", fvc::interpolate(epsf/A0));
-        Dp = rAUf0/(1.0 + rAUf0*fvc::interpolate(Ksl/epsf));
+        const surfaceScalarField DpP("DpP", rAUf0/(1.0 + rAUf0*fvc::interpolate(Ksl/epsf)));
 
         // H = old-time momentum + drag source Ksl*Us + the rest (neighbour convection and
         // viscous terms). The rest is interpolated as a velocity, epsf*H/A0, as interFoam
@@ -53,48 +69,40 @@
             1.0/fvc::interpolate(runTime.deltaT()*epsf.oldTime()/rhoEps.oldTime())
         );
 
-        phiHbyA =
-            Dp
+        surfaceScalarField phiHbyAP
+        (
+            "phiHbyAP",
+            DpP
            *(
                 (fvc::interpolate(epsf*Hrest/A0) & mesh.Sf())/rAUf0
               + (fvc::interpolate(Ksl*Us) & mesh.Sf())
               + rhoByDtf*phi.oldTime()
-            );
+            )
+        );
 
         // where U is prescribed (walls, fixed inflow) the flux is what U says, as
-        // constrainHbyA arranges in the momentum form
-        surfaceScalarField::Boundary& phiHbyAbf = phiHbyA.boundaryFieldRef();
+        // constrainHbyA arranges in the interFoam form
+        surfaceScalarField::Boundary& phiHbyAPbf = phiHbyAP.boundaryFieldRef();
         forAll(U.boundaryField(), patchi)
         {
             if (!U.boundaryField()[patchi].assignable())
             {
-                phiHbyAbf[patchi] =
+                phiHbyAPbf[patchi] =
                     epsff.boundaryField()[patchi]
                    *(U.boundaryField()[patchi] & mesh.Sf().boundaryField()[patchi]);
             }
         }
 
-        tphig =
-            Dp*(mixture.surfaceTensionForce() - ghf*fvc::snGrad(rho))*mesh.magSf();
-    }
-    else
-    {
-        const surfaceScalarField rAUf("rAUf", fvc::interpolate(rAU));
-        tHbyA = constrainHbyA(rAU*UEqn.H(), U, p_rgh);
+        const surfaceScalarField phigP
+        (
+            "phigP",
+            DpP*(mixture.surfaceTensionForce() - ghf*fvc::snGrad(rho))*mesh.magSf()
+        );
 
-        // interstitial flux; ddtCorr compares with the old interstitial flux phiU^{n-1}
-        phiHbyA =
-            epsff
-           *(
-                fvc::flux(tHbyA())
-              + fvc::interpolate(rhoEps*rAU)*fvc::ddtCorr(U, phiU)
-            );
-        Dp = epsff*rAUf;
-
-        tphig =
-            epsff*(mixture.surfaceTensionForce() - ghf*fvc::snGrad(rho))*rAUf*mesh.magSf();
+        Dp = wf*DpP + (1.0 - wf)*Dp;
+        phiHbyA = wf*phiHbyAP + (1.0 - wf)*phiHbyA;
+        phig = wf*phigP + (1.0 - wf)*phig;
     }
-    const surfaceScalarField& phig = tphig();
 
     if (p_rgh.needReference())
     {
@@ -131,15 +139,28 @@
 
             p_rgh.relax();
 
-            if (fluxVelocity)
+            // momentum form: U from the face forces, (phig - pressure flux)/Dp per face
+            U = HbyA + rAU*fvc::reconstruct((phig - p_rghEqn.flux())/Dp);
+
+            if (particleForm)
             {
-                // superficial velocity reconstructed from the fluxes, over the cell's epsf
-                U = fvc::reconstruct(phi)/epsf;
-            }
-            else
-            {
-                const surfaceScalarField rAUf("rAUf", fvc::interpolate(rAU));
-                U = tHbyA() + rAU*fvc::reconstruct((phig/epsff - p_rghEqn.flux()/epsff)/rAUf);
+                // in the particle zone, away from the free surface (alpha < 0.01 or > 0.99):
+                // superficial velocity rebuilt from the fluxes
+                const volVectorField Uflux(fvc::reconstruct(phi)/epsf);
+                // not in interface cells: there the momentum form's density weighting is needed
+                // (flux-rebuilt U at a free surface inside a packing feeds spurious currents)
+                const scalar alphaPureBand = 0.49;
+                forAll(U, celli)
+                {
+                    if
+                    (
+                        nearParticles[celli] > 0.5     // level >= 1
+                     && mag(alpha1[celli] - 0.5) > alphaPureBand
+                    )
+                    {
+                        U[celli] = Uflux[celli];
+                    }
+                }
             }
             U.correctBoundaryConditions();
         }

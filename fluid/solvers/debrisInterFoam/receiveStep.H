@@ -78,6 +78,8 @@ bool stopRequested = false;
             phiU = phi/epsff;
         }
 
+        #include "particleZone.H"
+
         tStart = now;
         tTarget = data.targetTime;
         stepFlags = data.flags;
