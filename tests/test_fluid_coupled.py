@@ -1,0 +1,238 @@
+"""Coupled mode: one persistent debrisInterFoam driven through the socket protocol.
+
+Round trips (the fields sent come back consistent), exact landing on the target times, water
+conservation while epsf changes in time, and failures that must surface within seconds with the
+solver's log: killed, stopped (hung), diverged, refused input, malformed messages.
+"""
+import os
+import signal
+import struct
+import time
+
+import numpy as np
+import pytest
+
+from fluid import FluidClient, FluidSolverError, FluidSpec, write_box_case
+from fluid.case import Patch
+from fluid.client import HEADER, MAGIC, STEP, VERSION
+from fluid.testing import require_solver
+
+G = 9.81
+
+
+def column_case(path, fluid=None, water_height=0.1, n=(10, 20, 1), size=(0.1, 0.2, 0.01)):
+    patches = {"ymax": Patch("atmosphere", "atmosphere"),
+               "zmin": Patch("front", "empty"), "zmax": Patch("back", "empty")}
+    return write_box_case(path, size, n, (0.0, -G, 0.0), fluid or FluidSpec(p_solver="PCG"),
+                          patches, water_boxes=[((0, size[0] / 2), (0, water_height),
+                                                 (0, size[2]))])
+
+
+def fields(n, epsf=1.0, ksl=0.0, us=(0.0, 0.0, 0.0)):
+    return (np.full(n, float(epsf)), np.full(n, float(ksl)), np.tile(np.asarray(us, float), (n, 1)))
+
+
+def test_handshake_and_landing_on_target_times(tmp_path):
+    require_solver()
+    fc = column_case(tmp_path / "c")
+    with FluidClient(fc) as fl:
+        # the handshake centres were checked against the case writer's prediction
+        assert fl.n_cells == fc.n_cells
+        assert np.allclose(fl.centres, fc.cell_centres(), atol=1e-12)
+        assert np.allclose(fl.volumes, fc.cell_volumes())
+        n = fl.n_cells
+        targets = [0.01, 0.02, 0.0333, 0.05, 0.07]
+        for t in targets:
+            st = fl.step(t, *fields(n))
+            assert st.time_s == pytest.approx(t, abs=1e-14)   # lands exactly
+            assert st.n_fluid_steps >= 1
+            assert st.U.shape == (n, 3) and st.gradp.shape == (n, 3)
+        # the released half-column has started to fall and spread: free fall g t is 0.7 m/s
+        water = st.alpha > 0.5
+        assert np.linalg.norm(st.U[water], axis=1).max() > 0.1
+        # hydrostatic-ish pressure under water: p at the bed below the column's far side
+        assert st.p.max() > 0.3 * 1000 * G * 0.1
+        # grad p comes back consistent with p (central difference in x in the bottom row)
+        nx = fc.n_cells_xyz[0]
+        dx = fc.cell_size_m[0]
+        fd = (st.p[2] - st.p[0]) / (2 * dx)
+        assert st.gradp[1, 0] == pytest.approx(fd, rel=1e-6, abs=1e-6)
+
+
+def test_ksl_stops_the_flow(tmp_path):
+    """Ksl = 1e8 kg/m3/s everywhere: the drag balances gravity at |U| ~ rho g / Ksl = 1e-4 m/s
+    (water), so the released half-column must not move (free, it falls at 0.1 m/s after 0.01 s)."""
+    require_solver()
+    fc = column_case(tmp_path / "c")
+    with FluidClient(fc) as fl:
+        n = fl.n_cells
+        for k in range(1, 11):
+            st = fl.step(0.01 * k, *fields(n, ksl=1e8))
+        speed = np.linalg.norm(st.U, axis=1)
+        assert speed.max() < 2 * 1000 * G / 1e8
+        # and nothing of the column moved
+        C = fc.cell_centres()
+        start = (C[:, 0] < 0.05) & (C[:, 1] < 0.1)
+        assert np.abs(st.alpha - start).max() < 1e-3
+
+
+def test_drag_carries_the_fluid_with_the_particles(tmp_path):
+    """Through-flow box (p = 0 at both x ends, walls elsewhere, no gravity), all water at rest,
+    particles moving at Us = (0.05, 0, 0) with a strong drag: the fluid must take up Us. With
+    Ksl = 1e6 the response time epsf rho / Ksl is 0.5 ms, so after 0.05 s U = Us to round-off
+    (no pressure gradient is needed: Us is uniform and divergence-free). Also checks that epsf
+    and Us arrive in the right cells: a slower band of particles, Us = 0.02, in one x-column
+    (wall-normal columns move as a whole in a through-flow box: the band spans the channel)."""
+    require_solver()
+    patches = {"xmin": Patch("in", "pressure", p_Pa=0.0, inlet_alpha=1.0),
+               "xmax": Patch("out", "pressure", p_Pa=0.0, inlet_alpha=1.0),
+               "ymin": Patch("bottom", "slip"), "ymax": Patch("top", "slip"),
+               "zmin": Patch("front", "empty"), "zmax": Patch("back", "empty")}
+    fc = write_box_case(tmp_path / "d", (0.2, 0.05, 0.01), (20, 5, 1), (0.0, 0.0, 0.0),
+                        FluidSpec(p_solver="PCG", p_tolerance=1e-12), patches, alpha=1.0)
+    with FluidClient(fc) as fl:
+        n = fl.n_cells
+        eps, ksl, us = fields(n, epsf=0.5, ksl=1e6, us=(0.05, 0.0, 0.0))
+        for k in range(1, 11):
+            st = fl.step(0.005 * k, eps, ksl, us)
+        assert np.abs(st.U - us).max() < 1e-6
+        # superficial flux continuity: with epsf = 0.5 in a band the interstitial velocity
+        # there doubles only if the particles let it; here the drag pins it to Us = 0.05 in
+        # the band and to 0.05 outside: the band must be given the same superficial velocity
+        band = np.isclose(fc.cell_centres()[:, 0], 0.105)
+        eps2 = np.where(band, 0.25, 0.5)
+        us2 = us.copy()
+        us2[band, 0] = 0.1                    # epsf*Us the same everywhere: 0.025 m/s
+        for k in range(11, 21):
+            st = fl.step(0.005 * k, eps2, ksl, us2, set_epsf=(k == 11))
+        # the fluid accelerates into the band: the convective term rho U dU/dx (one cell,
+        # dU = 0.05 over dx = 0.01) is balanced by drag, which allows U - Us up to
+        # rho U dU / (Ksl dx) = 5e-4 m/s
+        bound = 1000 * 0.1 * 0.05 / (1e6 * 0.01)
+        assert np.abs(st.U[band, 0] - 0.1).max() < bound
+        assert np.abs(st.U[~band, 0] - 0.05).max() < bound
+        assert np.abs(st.U[:, 1]).max() < 1e-9
+
+
+def test_changing_epsf_conserves_water(tmp_path):
+    """Grains entering the lower half of the water layer (epsf 1 -> 0.7 in 10 coupling steps)
+    push the water up: the water volume, sum epsf*alpha*V, must stay what it was (to the
+    pressure solver's tolerance, the continuity error is div(phi) + d(epsf)/dt), and the free
+    surface must rise by the displaced volume over the box area."""
+    require_solver()
+    fc = write_box_case(tmp_path / "c", (0.1, 0.3, 0.01), (10, 30, 1), (0.0, -G, 0.0),
+                        FluidSpec(p_solver="PCG", p_tolerance=1e-10),
+                        {"ymax": Patch("atmosphere", "atmosphere"),
+                         "zmin": Patch("front", "empty"), "zmax": Patch("back", "empty")},
+                        water_boxes=[((0, 0.1), (0, 0.1), (0, 0.01))])
+    C = fc.cell_centres()
+    V = fc.cell_volumes()
+    lower = C[:, 1] < 0.05
+    with FluidClient(fc) as fl:
+        n = fl.n_cells
+        v0 = 0.1 * 0.1 * 0.01
+        eps = np.ones(n)
+        for k in range(1, 11):
+            eps = np.where(lower, 1.0 - 0.03 * k, 1.0)
+            st = fl.step(0.02 * k, eps, np.zeros(n), np.zeros((n, 3)))
+            v = (eps * st.alpha * V).sum()
+            assert abs(v - v0) / v0 < 1e-6, (k, v, v0)
+        for k in range(11, 31):        # let it settle
+            st = fl.step(0.02 * k, eps, np.zeros(n), np.zeros((n, 3)))
+        v = (eps * st.alpha * V).sum()
+        assert abs(v - v0) / v0 < 1e-6
+        # the surface rose by the grains' volume 0.3 * 0.05 * area / area = 0.015 m
+        nx, ny, _ = fc.n_cells_xyz
+        # alpha is the water fraction of the fluid, so summing alpha*dy up a column gives the
+        # height of the water surface, grains included
+        h = (st.alpha.reshape(ny, nx) * fc.cell_size_m[1]).sum(axis=0).mean()
+        assert h == pytest.approx(0.1 + 0.3 * 0.05, abs=0.1 * fc.cell_size_m[1])
+
+
+def test_killed_solver_raises_within_seconds(tmp_path):
+    require_solver()
+    fc = column_case(tmp_path / "c")
+    fl = FluidClient(fc, step_timeout_s=60).start()
+    n = fl.n_cells
+    fl.step(0.01, *fields(n))
+    os.kill(fl.proc.pid, signal.SIGKILL)
+    t0 = time.monotonic()
+    with pytest.raises(FluidSolverError, match=r"solver exited.*last log lines") as e:
+        fl.step(0.02, *fields(n))
+    assert time.monotonic() - t0 < 3.0
+    assert "Time = 0.01" in str(e.value)      # the log tail came along
+    fl.kill()
+
+
+def test_hung_solver_times_out(tmp_path):
+    require_solver()
+    fc = column_case(tmp_path / "c")
+    fl = FluidClient(fc, step_timeout_s=2.0).start()
+    n = fl.n_cells
+    fl.step(0.01, *fields(n))
+    os.kill(fl.proc.pid, signal.SIGSTOP)
+    t0 = time.monotonic()
+    with pytest.raises(FluidSolverError, match=r"no answer from the solver"):
+        fl.step(0.02, *fields(n))
+    assert time.monotonic() - t0 < 4.0
+    assert fl.proc is None or fl.proc.poll() is not None
+
+
+def test_divergence_is_reported(tmp_path):
+    require_solver()
+    fc = column_case(tmp_path / "c", FluidSpec(p_solver="PCG", max_velocity_m_s=0.05))
+    with pytest.raises(FluidSolverError, match=r"diverged at t = .*max\|U\|"):
+        with FluidClient(fc) as fl:
+            for k in range(1, 50):
+                fl.step(0.01 * k, *fields(fl.n_cells))
+
+
+def test_bad_fields_are_refused(tmp_path):
+    require_solver()
+    fc = column_case(tmp_path / "c")
+    with FluidClient(fc) as fl:
+        n = fl.n_cells
+        with pytest.raises(ValueError, match="cells"):
+            fl.step(0.01, np.ones(n - 1), np.zeros(n), np.zeros((n, 3)))
+    with pytest.raises(FluidSolverError, match=r"epsf = 1.5.* in cell 7"):
+        with FluidClient(fc) as fl:
+            e, k, u = fields(fl.n_cells)
+            e[7] = 1.5
+            fl.step(0.01, e, k, u)
+    with pytest.raises(FluidSolverError, match=r"Ksl = -1.* must be"):
+        with FluidClient(fc) as fl:
+            e, k, u = fields(fl.n_cells)
+            k[3] = -1.0
+            fl.step(0.01, e, k, u)
+    with pytest.raises(FluidSolverError, match=r"not after the current time"):
+        with FluidClient(fc) as fl:
+            fl.step(0.01, *fields(fl.n_cells))
+            fl.step(0.005, *fields(fl.n_cells))
+
+
+@pytest.mark.parametrize("what", ["magic", "version", "size"])
+def test_malformed_message_ends_the_solver_with_a_clear_error(tmp_path, what):
+    require_solver()
+    fc = column_case(tmp_path / "c")
+    fl = FluidClient(fc).start()
+    n = fl.n_cells
+    length = 16 + 40 * n
+    if what == "magic":
+        head = HEADER.pack(0xDEADBEEF, VERSION, STEP, 0, length)
+        expect = "bad magic"
+    elif what == "version":
+        head = HEADER.pack(MAGIC, VERSION + 1, STEP, 0, length)
+        expect = "protocol version 2"
+    else:
+        head = HEADER.pack(MAGIC, VERSION, STEP, 0, length - 8)
+        expect = f"expected {length} for {n} cells"
+    fl.sock.setblocking(True)
+    fl.sock.sendall(head + struct.pack("<dII", 0.01, 0, 0))
+    fl.sock.setblocking(False)
+    t0 = time.monotonic()
+    with pytest.raises(FluidSolverError, match="malformed message") as e:
+        fl._recv_message(10)
+    assert expect in str(e.value)
+    assert time.monotonic() - t0 < 5.0
+    fl.kill()
+    assert "malformed message" in (fc.path / "log.debrisInterFoam").read_text()
