@@ -3,13 +3,16 @@ import math
 import sys
 import time
 
+from .params import max_steps
+
 
 class Progress:
     """Prints simulated time, % done, wall time, ETA and steps per second."""
 
-    def __init__(self, end_time_s, stream=sys.stdout):
+    def __init__(self, end_time_s, static_check=None, stream=sys.stdout):
         from yade import O
         self.end_time_s = end_time_s
+        self.static_check = static_check
         self.stream = stream
         self.t0_wall = time.time()
         self.iter0 = O.iter
@@ -21,6 +24,12 @@ class Progress:
         done = (O.time - self.time0) / max(self.end_time_s - self.time0, 1e-300)
         rate = (O.iter - self.iter0) / wall if wall > 0 else 0.0
         eta = wall * (1 - done) / done if done > 0 else math.inf
+        if self.static_check is not None:   # a relaxation: progress is the residual, not time
+            sc = self.static_check
+            print(f"[progress] step {O.iter} wall={wall:.1f} s {rate:.0f} steps/s "
+                  f"unbalanced={sc.unbalanced_ratio:.3g} (target {sc.run.static_unbalanced_ratio:g}) "
+                  f"kinetic={sc.kinetic_energy_J:.3g} J", file=self.stream, flush=True)
+            return
         print(f"[progress] t={O.time:.4g} s ({100 * done:.1f} %) wall={wall:.1f} s "
               f"ETA={eta:.0f} s {rate:.0f} steps/s", file=self.stream, flush=True)
 
@@ -33,11 +42,14 @@ def run(built, end_time_s=None, progress=True):
     scene = built.scene
     end = scene.run.end_time_s if end_time_s is None else end_time_s
     if progress:
-        __main__._debrisflow_progress = Progress(end)
+        __main__._debrisflow_progress = Progress(end, built.static_check)
         O.engines = O.engines + [PyRunner(command="_debrisflow_progress()",
                                           realPeriod=scene.outputs.progress_interval_wall_s,
                                           label="progress")]
     steps = max(0, int(math.ceil((end - O.time) / O.dt - 1e-9)))
+    cap = max_steps()
+    if cap is not None:
+        steps = min(steps, cap)
     t0 = time.time()
     O.run(steps, True)
     wall = time.time() - t0
