@@ -13,7 +13,8 @@ test: setup
 
 demo: setup
 	mkdir -p results
-	cd results && yade -n -x ../yade_scripts/cable_load_test.py
+	printf "description preset loaded_cable\ndemo 'test' 3\n" > results/demo.table
+	cd results && YADE_BATCH=demo.table:2 yade -n -x ../yade_scripts/cable_load_test.py
 	$(PY) -m studies.plot_cable_test results/cable_load_test_cable3.h5 results/cable_load_test_cable3.png
 
 bench: setup

@@ -21,13 +21,13 @@ from .validate import check_choice, check_int, positive
 DEFAULTS = dict(preset="quick", loaded_cable=3, load_per_point_N=700.0, load_points=9,
                 net_width_m=10.0, net_height_m=7.0, d1_m=0.1, d2_m=0.2,
                 mesh_k_n_per_area_N_m3=2e10, cable_k_n_per_area_N_m3=8e11,
-                unbalanced_ratio=1e-4, out_dir=".")
+                unbalanced_ratio=1e-4, max_steps=400000, out_dir=".")
 # Presets: mesh spacing. "paper" is the paper's d1 = 0.02 m, d2 = 0.04 m (about 90,000
 # nodes here: hours); "quick" (about 3,600 nodes) and "test" (about 300) are coarser meshes of
 # the same net; the bond radius, hence the cables' stiffness, stays that of a 0.01 m node.
 PRESETS = {"paper": dict(d1_m=0.02, d2_m=0.04),
            "quick": dict(d1_m=0.1, d2_m=0.2),
-           "test": dict(d1_m=0.25, d2_m=0.5, unbalanced_ratio=1e-3)}
+           "test": dict(d1_m=0.25, d2_m=0.5, unbalanced_ratio=1e-3, max_steps=60000)}
 CABLE_COUNT = 6
 CABLE_SPACING_M = 1.0
 
@@ -37,6 +37,7 @@ def scene_from_params(p):
     check_int("load_points", p["load_points"], lo=1)
     positive("load_per_point_N", p["load_per_point_N"])
     check_choice("preset", p["preset"], PRESETS)
+    check_int("max_steps", p["max_steps"], lo=1)
     mesh = BondProperties(k_n_per_area_N_m3=p["mesh_k_n_per_area_N_m3"], sigma_c_Pa=math.inf,
                           tau_c_Pa=math.inf)
     cable = BondProperties(k_n_per_area_N_m3=p["cable_k_n_per_area_N_m3"], sigma_c_Pa=math.inf,

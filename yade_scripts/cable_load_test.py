@@ -12,6 +12,6 @@ built = build(scene, reporters=default_reporters(scene) + [cable_test.CableProfi
 print(f"[cable_load_test] cable No. {params['loaded_cable']}, preset {params['preset']}: "
       f"{built.placed.net.node_count} nodes, {len(built.placed.bond_body_ids)} bonds, "
       f"relaxation step {built.dt_s:.3g} (fictitious s; mass-scaled)", flush=True)
-wall = run(built)
+wall = run(built, end_time_s=params["max_steps"] * built.dt_s)
 print(f"[cable_load_test] static={built.static_reached} after {built.scene.name}: "
       f"wall {wall:.1f} s -> {scene.outputs.h5_path}", flush=True)
