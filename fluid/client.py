@@ -31,6 +31,7 @@ HELLO, STEP, RESULT, STOP, ERROR, BYE = 1, 2, 3, 4, 5, 6
 WRITE_FIELDS, SET_EPSF = 1, 2
 HEADER = struct.Struct("<IIIIQ")    # magic, version, type, flags, payload bytes
 MAX_PAYLOAD = 1 << 34
+SOCKET_BUFFER_BYTES = 4 * 1024 * 1024
 
 
 class FluidSolverError(RuntimeError):
@@ -108,6 +109,9 @@ class FluidClient:
                     self._fail(f"solver did not connect within {self.connect_timeout_s} s")
         finally:
             srv.close()
+        # whole messages fit in the kernel buffers: no waiting for the peer per chunk
+        for opt in (socket.SO_SNDBUF, socket.SO_RCVBUF):
+            self.sock.setsockopt(socket.SOL_SOCKET, opt, SOCKET_BUFFER_BYTES)
         self.sock.setblocking(False)
         self._handshake()
         return self
@@ -123,8 +127,8 @@ class FluidClient:
             self._fail(f"HELLO of {len(payload)} bytes for {n} cells, expected {16 + 32 * n}")
         self.n_cells = n
         self.time_s = t0
-        self.centres = np.frombuffer(payload, "<f8", 3 * n, 16).reshape(n, 3).copy()
-        self.volumes = np.frombuffer(payload, "<f8", n, 16 + 24 * n).copy()
+        self.centres = np.frombuffer(payload, "<f8", 3 * n, 16).reshape(n, 3)
+        self.volumes = np.frombuffer(payload, "<f8", n, 16 + 24 * n)
         if self.case is not None:
             self.check_mapping(self.case.cell_centres(), self.case.cell_volumes())
 
@@ -161,20 +165,22 @@ class FluidClient:
         t_call = time.perf_counter()
         flags = (WRITE_FIELDS if write else 0) | (SET_EPSF if set_epsf else 0)
         payload = struct.pack("<dII", float(target_time_s), flags, 0)
-        self._send(STEP, 0, [payload, e.tobytes(), k.tobytes(), u.tobytes()])
+        self._send(STEP, 0, [payload, memoryview(e).cast("B"), memoryview(k).cast("B"),
+                             memoryview(u).cast("B")])
         typ, _, data = self._recv_message(self.step_timeout_s)
         if typ != RESULT:
             self._fail(f"expected RESULT, got message type {typ}")
         if len(data) != 24 + 72 * n:
             self._fail(f"RESULT of {len(data)} bytes, expected {24 + 72 * n}")
         t, nsteps, fluid_s = struct.unpack_from("<dqd", data, 0)
+        # views into this step's own receive buffer (no copies; the buffer is not reused)
         a = np.frombuffer(data, "<f8", 9 * n, 24)
         state = FluidState(
             time_s=t, n_fluid_steps=int(nsteps), fluid_wall_s=fluid_s,
             step_wall_s=time.perf_counter() - t_call,
-            U=a[0:3 * n].reshape(n, 3).copy(), alpha=a[3 * n:4 * n].copy(),
-            p=a[4 * n:5 * n].copy(), p_rgh=a[5 * n:6 * n].copy(),
-            gradp=a[6 * n:9 * n].reshape(n, 3).copy())
+            U=a[0:3 * n].reshape(n, 3), alpha=a[3 * n:4 * n],
+            p=a[4 * n:5 * n], p_rgh=a[5 * n:6 * n],
+            gradp=a[6 * n:9 * n].reshape(n, 3))
         self.time_s = t
         return state
 
@@ -245,19 +251,24 @@ class FluidClient:
         raise FluidSolverError(f"{msg}; last log lines of {self.log_path}:\n{self.log_tail()}")
 
     def _send(self, typ, flags, parts):
-        length = sum(len(p) for p in parts)
-        data = b"".join([HEADER.pack(MAGIC, VERSION, typ, flags, length)] + list(parts))
-        view = memoryview(data)
+        """Gather-send header + parts (bytes-like, byte-cast) without joining them."""
+        parts = [memoryview(p).cast("B") for p in parts]
+        length = sum(p.nbytes for p in parts)
+        bufs = [memoryview(HEADER.pack(MAGIC, VERSION, typ, flags, length))] + parts
         deadline = time.monotonic() + self.step_timeout_s
-        while view:
-            _, w, _ = select.select([], [self.sock], [], self.poll_s)
-            if w:
-                try:
-                    sent = self.sock.send(view)
-                except (BrokenPipeError, ConnectionResetError):
-                    self._died_or_fail("while sending")
-                view = view[sent:]
-            else:
+        while bufs:
+            try:
+                sent = self.sock.sendmsg(bufs)
+            except BlockingIOError:
+                sent = 0
+            except (BrokenPipeError, ConnectionResetError):
+                self._died_or_fail("while sending")
+            while bufs and sent >= bufs[0].nbytes:
+                sent -= bufs[0].nbytes
+                bufs.pop(0)
+            if bufs and sent:
+                bufs[0] = bufs[0][sent:]
+            if bufs and not select.select([], [self.sock], [], self.poll_s)[1]:
                 self._check_alive("while receiving a message")
                 if time.monotonic() > deadline:
                     self._fail(f"solver did not read for {self.step_timeout_s} s")
@@ -276,31 +287,33 @@ class FluidClient:
         view = memoryview(buf)
         got = 0
         while got < n:
-            r, _, _ = select.select([self.sock], [], [], self.poll_s)
-            if r:
-                try:
-                    k = self.sock.recv_into(view[got:], n - got)
-                except ConnectionResetError:
-                    k = 0
+            try:
+                k = self.sock.recv_into(view[got:], n - got)
                 if k == 0:
                     self._died_or_fail("(connection closed)")
                 got += k
-            else:
+                continue
+            except BlockingIOError:
+                pass
+            except ConnectionResetError:
+                self._died_or_fail("(connection reset)")
+            if not select.select([self.sock], [], [], self.poll_s)[0]:
                 self._check_alive("while Python waited for it")
                 if time.monotonic() > deadline:
                     self._fail(f"no answer from the solver for {self.step_timeout_s} s")
-        return bytes(buf)
+        return buf
 
     def _recv_message(self, timeout_s):
         deadline = time.monotonic() + timeout_s
-        magic, version, typ, flags, length = HEADER.unpack(self._recv_exact(HEADER.size, deadline))
+        magic, version, typ, flags, length = HEADER.unpack(
+            bytes(self._recv_exact(HEADER.size, deadline)))
         if magic != MAGIC or version != VERSION:
             self._fail(f"bad header from the solver: magic {magic:#x}, version {version}")
         if length > MAX_PAYLOAD:
             self._fail(f"message of {length} bytes announced")
-        payload = self._recv_exact(length, deadline) if length else b""
+        payload = self._recv_exact(length, deadline) if length else bytearray()
         if typ == ERROR:
-            text = payload.decode(errors="replace")
+            text = bytes(payload).decode(errors="replace")
             try:
                 self.proc.wait(timeout=5)
             except subprocess.TimeoutExpired:

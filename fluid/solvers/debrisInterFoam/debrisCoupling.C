@@ -1,6 +1,7 @@
 #include "debrisCoupling.H"
 
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <sys/un.h>
 #include <sys/time.h>
 #include <unistd.h>
@@ -91,6 +92,14 @@ Foam::debrisCoupling::debrisCoupling
             << exit(FatalError);
     }
 
+    // Whole messages fit in the kernel buffers (4 MB, the default net.core.wmem_max): a sender
+    // never waits for the peer to drain a message, which saves a process switch per chunk
+    {
+        int bufBytes = 4*1024*1024;
+        ::setsockopt(fd_, SOL_SOCKET, SO_SNDBUF, &bufBytes, sizeof(bufBytes));
+        ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bufBytes, sizeof(bufBytes));
+    }
+
     if (timeoutSec > 0)
     {
         timeval tv;
@@ -130,6 +139,41 @@ void Foam::debrisCoupling::writeAll(const void* buf, size_t n)
         }
         c += w;
         n -= size_t(w);
+    }
+}
+
+
+void Foam::debrisCoupling::writeAllV(std::vector<iovec>& iov)
+{
+    // gather-write straight from the fields' storage (no message buffer to assemble)
+    size_t first = 0;
+    while (first < iov.size())
+    {
+        msghdr msg;
+        std::memset(&msg, 0, sizeof(msg));
+        msg.msg_iov = iov.data() + first;
+        msg.msg_iovlen = iov.size() - first;
+        ssize_t w = ::sendmsg(fd_, &msg, MSG_NOSIGNAL);
+        if (w < 0)
+        {
+            if (errno == EINTR) continue;
+            const int e = errno;
+            ::close(fd_);
+            fd_ = -1;
+            FatalErrorInFunction
+                << "coupling socket write failed: " << std::strerror(e) << exit(FatalError);
+        }
+        // skip what went out, resume inside a partly sent piece
+        while (first < iov.size() && size_t(w) >= iov[first].iov_len)
+        {
+            w -= ssize_t(iov[first].iov_len);
+            ++first;
+        }
+        if (first < iov.size() && w > 0)
+        {
+            iov[first].iov_base = static_cast<char*>(iov[first].iov_base) + w;
+            iov[first].iov_len -= size_t(w);
+        }
     }
 }
 
@@ -272,17 +316,32 @@ void Foam::debrisCoupling::sendResult
     const volVectorField& gradp
 )
 {
-    std::vector<char> buf;
-    buf.reserve(24 + 72*size_t(nCells_));
-    put(buf, double(time));
-    put(buf, int64_t(nFluidSteps));
-    put(buf, double(fluidWallSec));
-    putVectors(buf, U.primitiveField());
-    putScalars(buf, alpha.primitiveField());
-    putScalars(buf, p.primitiveField());
-    putScalars(buf, p_rgh.primitiveField());
-    putVectors(buf, gradp.primitiveField());
-    sendMessage(RESULT, 0, buf);
+    const size_t n = size_t(nCells_);
+    struct
+    {
+        double time;
+        int64_t nSteps;
+        double wall;
+    } head{double(time), int64_t(nFluidSteps), double(fluidWallSec)};
+    static_assert(sizeof(head) == 24, "RESULT prefix must be 24 bytes");
+
+    header h{magic, version, RESULT, 0, uint64_t(24 + 72*n)};
+
+    auto piece = [](const void* ptr, size_t bytes)
+    {
+        return iovec{const_cast<void*>(ptr), bytes};
+    };
+    std::vector<iovec> iov
+    {
+        piece(&h, sizeof(h)),
+        piece(&head, sizeof(head)),
+        piece(U.primitiveField().cdata(), 3*n*sizeof(double)),
+        piece(alpha.primitiveField().cdata(), n*sizeof(double)),
+        piece(p.primitiveField().cdata(), n*sizeof(double)),
+        piece(p_rgh.primitiveField().cdata(), n*sizeof(double)),
+        piece(gradp.primitiveField().cdata(), 3*n*sizeof(double))
+    };
+    writeAllV(iov);
 }
 
 

@@ -18,6 +18,7 @@ Description
 #include <cstdint>
 #include <string>
 #include <vector>
+#include <sys/uio.h>
 
 namespace Foam
 {
@@ -63,6 +64,7 @@ private:
     const label nCells_;
 
     void writeAll(const void* buf, size_t n);
+    void writeAllV(std::vector<iovec>& iov);
     void readAll(void* buf, size_t n);
     void sendMessage(uint32_t type, uint32_t flags, const std::vector<char>& payload);
 
