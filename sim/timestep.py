@@ -12,6 +12,8 @@ from the energy 1/2 k_s (dw - a (phi_i + phi_j))^2 + 1/2 k_b (phi_j - phi_i)^2 (
 objective shear stiffness k_s A of Eq. 17). A node's translational rows add its bonds' axial
 and twice their shear terms (a bond's axis may point anywhere), its rotational rows twice the
 bending and once the twist terms; the bound is therefore conservative, never optimistic.
+Anchored nodes are not unknowns: their rows are left out and their coupling terms drop from
+their neighbours' rows.
 """
 import numpy as np
 
@@ -27,20 +29,21 @@ def bond_critical_dt(mass_kg, inertia_kg_m2, bonds, k_axial_N_m, k_shear_N_m, k_
     a = 0.5 * np.asarray(length_m, float)
     kn, ks, kb, kt = (np.broadcast_to(np.asarray(x, float), a.shape)
                       for x in (k_axial_N_m, k_shear_N_m, k_bend_Nm, k_twist_Nm))
+    moving = np.ones(len(m), bool) if free is None else np.asarray(free, bool)
     trans = np.zeros(len(m))
     rot = np.zeros(len(m))
     for i, j in ((b[:, 0], b[:, 1]), (b[:, 1], b[:, 0])):
         mi, mj, Ji, Jj = m[i], m[j], J[i], J[j]
-        axial = kn * (1 / mi + 1 / np.sqrt(mi * mj))
-        shear = ks * (1 / mi + 1 / np.sqrt(mi * mj) + a / np.sqrt(mi * Ji) + a / np.sqrt(mi * Jj))
-        bend = ((ks * a**2 + kb) / Ji + ks * a * (1 / np.sqrt(Ji * mi) + 1 / np.sqrt(Ji * mj))
-                + np.abs(ks * a**2 - kb) / np.sqrt(Ji * Jj))
-        twist = kt * (1 / Ji + 1 / np.sqrt(Ji * Jj))
+        # a fixed neighbour's DOFs are not unknowns: its off-diagonal terms drop out
+        off = moving[j].astype(float)
+        axial = kn * (1 / mi + off / np.sqrt(mi * mj))
+        shear = ks * (1 / mi + a / np.sqrt(mi * Ji) + off * (1 / np.sqrt(mi * mj) + a / np.sqrt(mi * Jj)))
+        bend = ((ks * a**2 + kb) / Ji + ks * a / np.sqrt(Ji * mi)
+                + off * (ks * a / np.sqrt(Ji * mj) + np.abs(ks * a**2 - kb) / np.sqrt(Ji * Jj)))
+        twist = kt * (1 / Ji + off / np.sqrt(Ji * Jj))
         np.add.at(trans, i, axial + 2 * shear)
         np.add.at(rot, i, 2 * bend + twist)
-    rows = np.maximum(trans, rot)
-    if free is not None:
-        rows = rows[np.asarray(free, bool)]
+    rows = np.maximum(trans, rot)[moving]
     omega_max = np.sqrt(rows.max()) if rows.size else 0.0
     return 2.0 / omega_max if omega_max > 0 else np.inf
 
