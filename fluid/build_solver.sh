@@ -98,7 +98,7 @@ LNDIRS=(OpenFOAM OSspecific/POSIX finiteVolume meshTools
 for d in "${LNDIRS[@]}"; do
   if [[ ! -d "$FOAM_SRC/$d/lnInclude" || ! -f "$FOAM_SRC/$d/lnInclude/.debrisflow-done" ]]; then
     log "lnInclude $d"
-    wmakeLnInclude -u "$FOAM_SRC/$d" >/dev/null
+    wmakeLnInclude -u "$FOAM_SRC/$d" >/dev/null 2>&1
     touch "$FOAM_SRC/$d/lnInclude/.debrisflow-done"
   fi
 done

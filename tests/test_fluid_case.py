@@ -94,3 +94,15 @@ def test_box_case_fields_and_errors(tmp_path):
                        run_blockmesh=False)
     with pytest.raises(ParameterError, match="kind"):
         Patch("x", "porous")
+
+
+def test_missing_solver_skips_locally_and_fails_in_ci(tmp_path, monkeypatch):
+    import _pytest.outcomes as outcomes
+    from fluid.testing import require_solver
+    monkeypatch.setenv("DEBRISFLOW_CACHE", str(tmp_path / "no-cache"))
+    monkeypatch.delenv("CI", raising=False)
+    with pytest.raises(outcomes.Skipped):
+        require_solver()
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(outcomes.Failed, match="CI is set"):
+        require_solver()
