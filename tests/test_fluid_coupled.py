@@ -236,3 +236,37 @@ def test_malformed_message_ends_the_solver_with_a_clear_error(tmp_path, what):
     assert time.monotonic() - t0 < 5.0
     fl.kill()
     assert "malformed message" in (fc.path / "log.debrisInterFoam").read_text()
+
+
+def test_channel_with_saturated_debris_block(tmp_path):
+    """The default channel (6,240 cells, slope 35 deg) coupled, with grains held fixed in the
+    debris block (epsf = 0.6, Ksl = 2e4 kg/m3/s, Us = 0) and water filling it. The water drains
+    down-slope through the grains: Darcy's balance rho g sin(theta) = Ksl U gives U ~ 0.28 m/s
+    in the block, far below the free-fall speed of the grain-free dam break (g t sin(theta)
+    ~ 1.7 m/s at t = 0.3 s). No water leaves in 0.3 s, so its volume must be kept."""
+    require_solver()
+    from sim.geometry import Channel
+    from fluid import write_channel_case
+    ch = Channel()
+    fc = write_channel_case(tmp_path / "ch", ch, FluidSpec())
+    C = fc.cell_centres()
+    V = fc.cell_volumes()
+    block = (C[:, 0] < ch.block_length_m) & (C[:, 1] < ch.block_height_m)
+    eps = np.where(block, 0.6, 1.0)
+    ksl = np.where(block, 2e4, 0.0)
+    with FluidClient(fc) as fl:
+        n = fl.n_cells
+        fl.step(0.01, eps, ksl, np.zeros((n, 3)), set_epsf=True)
+        from fluid.testing import read_field
+        a0 = read_field(fc.path / "0" / "alpha.water", n)
+        v0 = (eps * a0 * V).sum()
+        for k in range(2, 31):
+            st = fl.step(0.01 * k, eps, ksl, np.zeros((n, 3)))
+        v = (eps * st.alpha * V).sum()
+        assert abs(v - v0) / v0 < 1e-6
+        u_in_block = np.linalg.norm(st.U[block & (st.alpha > 0.99)], axis=1)
+        darcy = 1000 * 9.81 * np.sin(np.radians(ch.slope_deg)) / 2e4
+        print(f"\nwater volume drift {abs(v - v0) / v0:.1e}; |U| in the saturated block: median "
+              f"{np.median(u_in_block):.3f}, max {u_in_block.max():.3f} m/s (Darcy {darcy:.3f})")
+        # the drag holds the water to Darcy's order (the draining surface adds some head)
+        assert np.median(u_in_block) < 2 * darcy
