@@ -3,7 +3,9 @@
 (Channel() at FluidSpec().cell_size_m = 0.15 m: 60 x 13 x 8 = 6,240 cells), water released from
 the debris block.
 
-  standalone   serial run, time per step from the solver's own ExecutionTime (start-up excluded)
+  standalone   serial run, time per step from the solver's own ExecutionTime (start-up excluded);
+               once with the default maxDeltaT, once limited to the coupling interval (the
+               steps the coupled run takes, for a like-for-like comparison)
   coupled      FluidClient, one coupling step per DEM-like interval; the solver reports the
                wall time of its fluid steps, the rest of each step() call is the exchange cost
                (packing, socket transfer both ways, checks, grad p)
@@ -44,15 +46,17 @@ def per_step_from_log(log, skip=5):
     return (t[-1] - t[skip]) / (len(t) - 1 - skip), len(t)
 
 
-def standalone(base, end_s):
-    fc = write_channel_case(base / "serial", Channel(), FluidSpec(end_time_s=end_s,
-                                                                  write_interval_s=end_s))
+def standalone(base, end_s, max_dt_s=None, name="serial"):
+    spec = FluidSpec(end_time_s=end_s, write_interval_s=end_s)
+    if max_dt_s:
+        spec = FluidSpec(end_time_s=end_s, write_interval_s=end_s, max_delta_t_s=max_dt_s)
+    fc = write_channel_case(base / name, Channel(), spec)
     t0 = time.perf_counter()
     run_foam([solver_path()], fc.path, timeout_s=3600)
     wall = time.perf_counter() - t0
     per, n = per_step_from_log(fc.path / "log.debrisInterFoam")
-    return fc, {"n_cells": fc.n_cells, "end_time_s": end_s, "n_steps": n, "wall_s": wall,
-                "s_per_step": per}
+    return fc, {"n_cells": fc.n_cells, "end_time_s": end_s, "max_delta_t_s": spec.max_delta_t_s,
+                "n_steps": n, "wall_s": wall, "s_per_step": per}
 
 
 def mpi(base, end_s):
@@ -104,6 +108,8 @@ def main():
     try:
         fc, serial = standalone(base, args.end)
         print("standalone:", serial, flush=True)
+        _, serial2 = standalone(base, args.end, args.couple, "serial_dt")
+        print("standalone at the coupling interval:", serial2, flush=True)
         cpl = coupled(base, args.end, args.couple)
         print("coupled:", cpl, flush=True)
         cpl_step = coupled(base, min(args.end, 0.2), 1e-4)   # ~1 fluid step per coupling step
@@ -116,7 +122,7 @@ def main():
     res = {"case": "Channel() defaults, FluidSpec() defaults, water released from the block",
            "machine": {"cpus": __import__("os").cpu_count(), "python": platform.python_version()},
            "date": time.strftime("%Y-%m-%d %H:%M:%S"),
-           "standalone": serial, "coupled": cpl, "coupled_short_interval": cpl_step, "mpi": par}
+           "standalone": serial, "standalone_dt_coupling": serial2, "coupled": cpl, "coupled_short_interval": cpl_step, "mpi": par}
     Path(args.out).write_text(json.dumps(res, indent=2) + "\n")
     print("wrote", args.out)
 

@@ -40,7 +40,10 @@
         epsff*(mixture.surfaceTensionForce() - ghf*fvc::snGrad(rho))*rAUf*mesh.magSf()
     );
 
-    if (particleForm)
+    // nothing to do for the particle form while no particles are in the fluid
+    const bool anyParticles = particleForm && gMax(nearParticles.primitiveField()) > 0.5;
+
+    if (anyParticles)
     {
         // particle form on faces touching zone level >= 2 (wf = 1)
         const surfaceScalarField wf
@@ -142,7 +145,7 @@
             // momentum form: U from the face forces, (phig - pressure flux)/Dp per face
             U = HbyA + rAU*fvc::reconstruct((phig - p_rghEqn.flux())/Dp);
 
-            if (particleForm)
+            if (anyParticles)
             {
                 // in the particle zone, away from the free surface (alpha < 0.01 or > 0.99):
                 // superficial velocity rebuilt from the fluxes
