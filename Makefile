@@ -13,9 +13,9 @@ test: setup
 
 demo: setup
 	mkdir -p results
-	printf "description preset loaded_cable\ndemo 'test' 3\n" > results/demo.table
-	cd results && YADE_BATCH=demo.table:2 yade -n -x ../yade_scripts/cable_load_test.py
-	$(PY) -m studies.plot_cable_test results/cable_load_test_cable3.h5 results/cable_load_test_cable3.png
+	cd results && yade-batch -j 1 ../yade_scripts/cable_load_test.table ../yade_scripts/cable_load_test.py
+	$(PY) -m studies.plot_cable_test results/cable_load_test_cable2.h5 results/cable_load_test_cable3.h5 \
+		results/cable_load_test_cable5.h5 results/group3_cable_profiles.png
 
 bench: setup
 	$(PY) -m bench.run_all

@@ -42,8 +42,12 @@ class BondReader:
         """(indices, F_n, |F_s|, |M_twist|, |M_bend|) of the intact bonds; F_n < 0 in tension."""
         idx = np.flatnonzero(self.intact)
         inter = self.interactions
-        rows = [(i.phys.normalForce.dot(i.geom.normal), i.phys.shearForce.norm(),
-                 i.phys.moment_twist.norm(), i.phys.moment_bending.norm()) for i in (inter[k] for k in idx)]
+        if self.placed.law == "wire":   # WirePhys carries no moments
+            rows = [(i.phys.normalForce.dot(i.geom.normal), i.phys.shearForce.norm(), 0.0, 0.0)
+                    for i in (inter[k] for k in idx)]
+        else:
+            rows = [(i.phys.normalForce.dot(i.geom.normal), i.phys.shearForce.norm(),
+                     i.phys.moment_twist.norm(), i.phys.moment_bending.norm()) for i in (inter[k] for k in idx)]
         a = np.array(rows, dtype=float).reshape(-1, 4)
         return idx, a[:, 0], a[:, 1], a[:, 2], a[:, 3]
 

@@ -56,6 +56,18 @@ def _barrier(scene, built):
                                       margin=b.breakage_margin)
 
 
+def bond_stiffness_table(placed):
+    """(M, 4) kn, ks, kr, ktw of the placed bonds as YADE holds them (the wire law has no
+    moments: kr = ktw = 0; its kn is the first branch of the wire's curve)."""
+    from yade import O
+    inters = (O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids)
+    if placed.law == "wire":
+        rows = [(i.phys.kn, i.phys.ks, 0.0, 0.0) for i in inters]
+    else:
+        rows = [(i.phys.kn, i.phys.ks, i.phys.kr, i.phys.ktw) for i in inters]
+    return np.array(rows, dtype=float).reshape(-1, 4)
+
+
 def barrier_dt_limit(placed):
     """Stable-step bound (s) of the placed net from its bonds' stiffness and the nodes'
     mass and rotational inertia (``sim.timestep``)."""
@@ -64,11 +76,10 @@ def barrier_dt_limit(placed):
     mass = np.array([O.bodies[int(i)].state.mass for i in ids])
     inertia = np.array([O.bodies[int(i)].state.inertia[0] for i in ids])
     local = np.searchsorted(ids, placed.bond_body_ids)
-    k = np.array([(i.phys.kn, i.phys.ks, i.phys.kr, i.phys.ktw) for i in
-                  (O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids)]).reshape(-1, 4)
+    k = bond_stiffness_table(placed)
     radius = placed.net.node_radius_m
     # CohFrictPhys.ks carries YADE's (Ra+Rb)/L shear scaling; undo it for the objective k_s
-    k_shear = k[:, 1] * (2 * radius) / placed.initial_length_m
+    k_shear = k[:, 1] * (2 * radius) / placed.initial_length_m if placed.law == "parallel_bond" else k[:, 1]
     return bond_critical_dt(mass, inertia, local, k[:, 0], k_shear, k[:, 2], k[:, 3],
                             placed.initial_length_m, free=~placed.net.anchored)
 
@@ -165,10 +176,9 @@ def scale_masses_for_relaxation(placed, gravity_m_s2):
     ids = placed.body_ids
     free = ~placed.net.anchored
     local = np.searchsorted(ids, placed.bond_body_ids)
-    k = np.array([(i.phys.kn, i.phys.ks, i.phys.kr, i.phys.ktw) for i in
-                  (O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids)]).reshape(-1, 4)
+    k = bond_stiffness_table(placed)
     arm = 0.5 * placed.initial_length_m
-    k_shear = k[:, 1] * (2 * placed.net.node_radius_m) / placed.initial_length_m
+    k_shear = k[:, 1] * (2 * placed.net.node_radius_m) / placed.initial_length_m if placed.law == "parallel_bond" else k[:, 1]
     k_trans = np.zeros(len(ids))
     k_rot = np.zeros(len(ids))
     for end in (0, 1):

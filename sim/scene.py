@@ -50,7 +50,7 @@ class Barrier:
     cable: BondProperties = None
     bond_law: str = "parallel_bond"
     node: NodeMaterial = NodeMaterial()
-    breakage_max_interval_steps: int = 20
+    breakage_max_interval_steps: int = 50
     breakage_margin: float = 0.5
     wire_strain_stress: tuple = ()
     wire_diameter_m: float = 0.0

@@ -159,3 +159,30 @@ def test_no_breakage_engine_for_an_unbreakable_net():
     built, _, _ = one_bond()
     assert built.breakage is None
     assert "bond_breakage" not in [e.label for e in O.engines]
+
+
+def test_wire_law_follows_its_strain_stress_curve():
+    """The ``wire`` bond law (YADE's WireMat): monotonic pulling follows the piecewise-linear
+    force-elongation curve that the strain-stress points and the wire's section give."""
+    from yade import O
+    curve = ((0.01, 2e8), (0.05, 4e8))
+    diameter = 0.0027
+    scene = Scene(name="wire", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="chain",
+                                  net_params=(("node_count", 2), ("spacing_m", LENGTH_M)),
+                                  bond_law="wire", wire_strain_stress=curve, wire_diameter_m=diameter),
+                  run=RunControl(end_time_s=1.0, dt_s=1e-6))
+    built = build(scene)
+    a, b = (int(i) for i in built.placed.bond_body_ids[0])
+    inter = O.interactions[a, b]
+    moving = O.bodies[b].state
+    moving.blockedDOFs = "xyzXYZ"
+    area = math.pi * diameter**2 / 4
+    strain_target = 0.02
+    steps = int(round(strain_target * LENGTH_M / (0.1 * O.dt)))
+    drive(moving, steps, vel=(0, 0, 0.1))
+    elongation = -(inter.geom.penetrationDepth - (-(LENGTH_M - 2 * RADIUS_M)))
+    strain = elongation / LENGTH_M
+    (e1, s1), (e2, s2) = curve
+    expected = area * (s1 + (strain - e1) * (s2 - s1) / (e2 - e1))
+    assert rel_err(-inter.phys.normalForce.dot(inter.geom.normal), expected) < 1e-6
