@@ -247,8 +247,8 @@ def _block_mesh(case, size, n, patches):
     _write(case / "system" / "blockMeshDict", "dictionary", "system", "blockMeshDict", body)
 
 
-def _system(case, fluid, end_time_s, write_interval_s, adjust_time_step, delta_t_s, closed,
-            n_procs):
+def _system(case, fluid, end_time_s, write_interval_s, adjust_time_step, delta_t_s,
+            decompose_n):
     cd = f"""application     debrisInterFoam;
 startFrom       startTime;
 startTime       0;
@@ -343,11 +343,12 @@ PIMPLE
 }}
 """
     _write(case / "system" / "fvSolution", "dictionary", "system", "fvSolution", fv)
+    n_procs = decompose_n[0] * decompose_n[1] * decompose_n[2]
     dp = f"""numberOfSubdomains {n_procs};
 method          simple;
 coeffs
 {{
-    n           ({n_procs} 1 1);
+    n           ({decompose_n[0]} {decompose_n[1]} {decompose_n[2]});
 }}
 """
     _write(case / "system" / "decomposeParDict", "dictionary", "system", "decomposeParDict", dp)
@@ -390,14 +391,16 @@ sigma           {_fmt(fluid.surface_tension_N_m)};
 def write_box_case(case_dir, size_m, n_cells_xyz, gravity_m_s2, fluid=None, patches=None, *,
                    water_boxes=(), water_below_plane=None, alpha=None, epsf=None, Ksl=None,
                    Us=None, U=None, end_time_s=None, write_interval_s=None,
-                   adjust_time_step=True, delta_t_s=None, n_procs=2, run_blockmesh=True):
+                   adjust_time_step=True, delta_t_s=None, n_procs=2, decompose_n=None,
+                   run_blockmesh=True):
     """Write a box case [0, Lx] x [0, Ly] x [0, Lz] with n_cells_xyz cells.
 
     patches: {face: Patch} for the six faces xmin ... zmax (walls where not given).
     Water (alpha = 1): the union of water_boxes (each ((x0,x1),(y0,y1),(z0,z1)), exact cell
     fractions, not overlapping), the half-space below water_below_plane = (point, normal), or an
     explicit per-cell alpha. epsf, Ksl [kg/m3/s], Us [m/s], U: per-cell arrays (or scalars) in
-    cell order, written to 0/ when given (the solver defaults are epsf 1, Ksl 0, Us 0, U 0)."""
+    cell order, written to 0/ when given (the solver defaults are epsf 1, Ksl 0, Us 0, U 0).
+    decomposeParDict: simple, split decompose_n (default (n_procs, 1, 1)) along x, y, z."""
     fluid = fluid or FluidSpec()
     case = Path(case_dir)
     size = tuple(float(positive(f"case.size_m[{i}]", s)) for i, s in enumerate(size_m))
@@ -424,8 +427,9 @@ def write_box_case(case_dir, size_m, n_cells_xyz, gravity_m_s2, fluid=None, patc
         (case / sub).mkdir(exist_ok=True)
     _block_mesh(case, size, n, pt)
     fc = FluidCase(case, size, n, g, fluid, pt)
+    dn = tuple(decompose_n or (check_int("case.n_procs", n_procs, 1, 1024), 1, 1))
     _system(case, fluid, end_time_s or fluid.end_time_s, write_interval_s or fluid.write_interval_s,
-            adjust_time_step, delta_t_s or fluid.initial_delta_t_s, fc.closed, n_procs)
+            adjust_time_step, delta_t_s or fluid.initial_delta_t_s, dn)
     _constant(case, fluid, g)
 
     an = f"alpha.{fluid.water.name}"

@@ -136,7 +136,8 @@ int main(int argc, char *argv[])
         #include "CourantNo.H"
         #include "setDeltaT.H"
 
-        // ++runTime stores the old-time levels (epsf, rhoEps, phiU, alpha, U) before any update
+        // ++runTime stores the old-time levels (epsf, rho, rhoEps, phi, phiU, alpha, U): every
+        // update of those fields below must come after it
         ++runTime;
 
         Info<< "Time = " << runTime.timeName() << nl << endl;
