@@ -64,7 +64,7 @@ class FluidClient:
     directory. solver: binary (default fluid.solver_path()). step_timeout_s bounds every wait for
     the solver; connect_timeout_s its start-up."""
 
-    def __init__(self, case, solver=None, *, step_timeout_s=120.0, connect_timeout_s=60.0,
+    def __init__(self, case, solver=None, *, step_timeout_s=30.0, connect_timeout_s=60.0,
                  poll_s=0.1, centre_tol_m=1e-6):
         from . import solver_path
         self.case = case if hasattr(case, "cell_centres") else None

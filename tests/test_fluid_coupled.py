@@ -52,6 +52,13 @@ def test_handshake_and_landing_on_target_times(tmp_path):
         assert np.linalg.norm(st.U[water], axis=1).max() > 0.1
         # hydrostatic-ish pressure under water: p at the bed below the column's far side
         assert st.p.max() > 0.3 * 1000 * G * 0.1
+        # asked to write: the solver writes after sending the result, so the time directory is
+        # complete once the next answer arrives, and holds what was sent back
+        st = fl.step(0.08, *fields(n), write=True)
+        fl.step(0.085, *fields(n))
+        from fluid.testing import read_field
+        assert np.allclose(read_field(fc.path / "0.08" / "alpha.water", n), st.alpha, atol=1e-11)
+        st = fl.step(0.09, *fields(n))
         # grad p comes back consistent with p (central difference in x in the bottom row)
         nx = fc.n_cells_xyz[0]
         dx = fc.cell_size_m[0]

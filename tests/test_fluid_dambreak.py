@@ -73,7 +73,7 @@ def runs(tmp_path_factory):
     dp.write_text(dp.read_text().replace("pressureForm    auto;", "pressureForm    particle;"))
     run_foam([solver], fc.path, timeout_s=120)
     run_foam([solver], base / "particle", timeout_s=120)
-    run_foam(["interFoam"], base / "interFoam", timeout_s=120)
+    run_foam(["/usr/bin/interFoam"], base / "interFoam", timeout_s=120)   # Debian's
     assert "in the interFoam form" in (fc.path / "log.debrisInterFoam").read_text()
     assert "in the particle form" in (base / "particle" / "log.debrisInterFoam").read_text()
 

@@ -50,8 +50,8 @@ def test_seepage_velocity_matches_analytic(tmp_path):
     err_block = np.abs(U[blk] / u_exact - 1).max()
     err_out = np.abs(U[~blk] / (EPS * u_exact) - 1).max()
     print(f"\nseepage U: exact {u_exact:.5f} m/s, block {U[blk].mean():.5f} "
-          f"(max error {100 * err_block:.2f} %), outside q {U[~blk].mean():.5f} "
-          f"(max error {100 * err_out:.2f} %)")
+          f"(max error {100 * err_block:.4f} %), outside q {U[~blk].mean():.5f} "
+          f"(max error {100 * err_out:.4f} %)")
     assert err_block < 0.02
     assert err_out < 0.02
     # the pressure inside the block follows the drag gradient Ksl*U - rho*g... (dp/dy = -rho g - Ksl U)
