@@ -40,6 +40,7 @@ class PlacedNet:
     tau_c_Pa: np.ndarray
     initial_length_m: np.ndarray
     merged_from: np.ndarray
+    material_id: int = -1
     props: dict = field(default_factory=dict)
 
     @property
@@ -164,5 +165,5 @@ def place_net(net, props_by_component, material, law="parallel_bond"):
     return PlacedNet(net=net, law=law, body_ids=body_ids, bond_body_ids=bond_body_ids,
                      component=comp, cable_id=cable, bond_radius_m=bond_radius,
                      sigma_c_Pa=sigma_c, tau_c_Pa=tau_c,
-                     initial_length_m=lengths, merged_from=count,
+                     initial_length_m=lengths, merged_from=count, material_id=material,
                      props=dict(props_by_component))

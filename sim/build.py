@@ -12,7 +12,7 @@ Engine order (each addressed by its label, never by position):
 """
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -39,6 +39,11 @@ class Built:
     load_body_ids: tuple = ()
     static_check: object = None
     kinetic_damping: object = None
+    interaction_loop: object = None
+    material_ids: dict = field(default_factory=dict)
+    wall_ids: dict = field(default_factory=dict)
+    debris: object = None
+    debris_radii_m: object = None
     static_reached: bool = False
 
 
@@ -104,6 +109,8 @@ def _choose_dt(scene, built):
     limits = []
     if built.placed is not None:
         limits.append(barrier_dt_limit(built.placed))
+    if built.debris is not None:
+        limits.append(debris_dt_limit(scene, built))
     built.dt_limit_s = min(limits) if limits else math.inf
     if scene.run.dt_s:
         if scene.run.dt_s > built.dt_limit_s:
@@ -192,40 +199,107 @@ def scale_masses_for_relaxation(placed, gravity_m_s2):
         st.inertia = Vector3(*([k_rot[n]] * 3))
 
 
+def _interaction_loop(scene):
+    """Only the functors for the pairs the scene has: bonds, debris contacts, walls."""
+    import yade
+    wire = scene.barrier is not None and scene.barrier.bond_law == "wire"
+    geoms, physs, laws = [], [], []
+    if scene.barrier is not None and not wire:
+        geoms.append(yade.Ig2_Sphere_Sphere_ScGeom6D())
+        physs.append(yade.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys())
+        laws.append(yade.Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="bond_law"))
+    if wire:
+        geoms.append(yade.Ig2_Sphere_Sphere_ScGeom())
+        physs.append(yade.Ip2_WireMat_WireMat_WirePhys(linkThresholdIteration=0))
+        laws.append(yade.Law2_ScGeom_WirePhys_WirePM(linkThresholdIteration=0, label="bond_law"))
+    if scene.debris is not None:
+        if scene.barrier is None:
+            geoms.append(yade.Ig2_Sphere_Sphere_ScGeom())
+        if scene.walls is not None:
+            geoms.append(yade.Ig2_Wall_Sphere_ScGeom())
+        physs.append(yade.Ip2_FrictMat_FrictMat_MindlinPhys(label="hertz_mindlin"))
+        laws.append(yade.Law2_ScGeom_MindlinPhys_Mindlin(label="contact_law"))
+    return yade.InteractionLoop(geoms, physs, laws, label="interactions")
+
+
+def _restitution_by_pair(scene, built):
+    """MatchMaker on material ids: each pair's restitution (normal and tangential)."""
+    from yade import MatchMaker
+    d = scene.debris.material
+    pairs = [(built.material_ids["debris"], built.material_ids["debris"], d.restitution)]
+    if "wall" in built.material_ids:
+        pairs.append((built.material_ids["debris"], built.material_ids["wall"], scene.walls.material.restitution))
+    if "barrier_node" in built.material_ids:
+        pairs.append((built.material_ids["debris"], built.material_ids["barrier_node"],
+                      scene.barrier.node.restitution))
+    ip2 = [f for f in built.interaction_loop.physDispatcher.functors if f.label == "hertz_mindlin"][0]
+    ip2.en = MatchMaker(matches=pairs)
+    ip2.es = MatchMaker(matches=pairs)
+
+
+def _debris(scene, built):
+    from .debris import DebrisAccounting, add_grains, add_walls
+    from yade import O
+    built.material_ids["debris"] = O.materials.append(scene.debris.material.yade_material("debris"))
+    if scene.walls is not None:
+        built.material_ids["wall"] = O.materials.append(scene.walls.material.yade_material("wall"))
+        built.wall_ids = add_walls(scene.channel, scene.walls, built.material_ids["wall"])
+    ids, masses = add_grains(scene.debris, built.material_ids["debris"])
+    built.debris = DebrisAccounting(scene.channel, ids, masses)
+    radii = np.array([O.bodies[int(i)].shape.radius for i in ids])
+    built.debris_radii_m = radii
+
+
+def debris_dt_limit(scene, built):
+    """Hertz step bounds of the pairs present, at the scene's largest expected impact speed."""
+    from .contacts import pair_dt
+    d = scene.debris
+    r_min = float(built.debris_radii_m.min())
+    v = d.max_impact_speed_m_s
+    limits = [pair_dt(r_min, d.material, r_min, d.material, v)]
+    if scene.walls is not None:
+        limits.append(pair_dt(r_min, d.material, None, scene.walls.material, v))
+    if scene.barrier is not None:
+        node = scene.barrier.node
+        node_mat = node.contact_material()
+        limits.append(pair_dt(r_min, d.material, node.radius_m, node_mat, v))
+        # the node's side: its mass against the debris' stiffness at the same overlap
+        limits.append(pair_dt(node.radius_m, node_mat, r_min, d.material, v))
+    return min(limits)
+
+
 def build(scene, reporters=None):
     """Reset ``O`` and fill it from ``scene``; return the Built handles."""
-    from yade import (O, Bo1_Sphere_Aabb, ForceResetter, InsertionSortCollider, InteractionLoop,
-                      Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
-                      Law2_ScGeom6D_CohFrictPhys_CohesionMoment, NewtonIntegrator, PyRunner,
-                      Ig2_Sphere_Sphere_ScGeom, Ip2_WireMat_WireMat_WirePhys,
-                      Law2_ScGeom_WirePhys_WirePM)
+    from yade import (O, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, InsertionSortCollider,
+                      NewtonIntegrator, PyRunner)
     import __main__
     O.reset()
     built = Built(scene=scene)
-    wire = scene.barrier is not None and scene.barrier.bond_law == "wire"
-    if wire:
-        interaction = InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_WireMat_WireMat_WirePhys(linkThresholdIteration=0)],
-                                      [Law2_ScGeom_WirePhys_WirePM(linkThresholdIteration=0)], label="interactions")
-    else:
-        interaction = InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
-                                      [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="bond_law")],
-                                      label="interactions")
+    built.interaction_loop = _interaction_loop(scene)
+    bounds = [Bo1_Sphere_Aabb()] + ([Bo1_Wall_Aabb()] if scene.walls is not None else [])
     engines = [ForceResetter(label="force_resetter"),
-               InsertionSortCollider([Bo1_Sphere_Aabb()], avoidSelfInteractionMask=NODE_GROUP_MASK,
+               InsertionSortCollider(bounds, avoidSelfInteractionMask=NODE_GROUP_MASK,
                                      label="collider"),
-               interaction]
+               built.interaction_loop]
     O.engines = engines  # bonds are created through the interaction loop's functors
     gravity = tuple(scene.gravity_m_s2)
     if scene.barrier is not None:
         _barrier(scene, built)
+        built.material_ids["barrier_node"] = built.placed.material_id
         if scene.run.relaxation == "mass_scaled":
             scale_masses_for_relaxation(built.placed, gravity)
             gravity = (0.0, 0.0, 0.0)
+    if scene.debris is not None:
+        _debris(scene, built)
+        _restitution_by_pair(scene, built)
     if scene.point_loads:
         engines += _point_loads(scene, built)
     if built.breakage is not None:
         engines.append(PyRunner(command="_debrisflow_built.breakage()", iterPeriod=1,
                                 label="bond_breakage"))
+    if built.debris is not None and scene.channel is not None:
+        engines.append(PyRunner(command="_debrisflow_built.debris()",
+                                iterPeriod=scene.debris.removal_interval_steps, label="debris_removal"))
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s
     if scene.outputs.h5_path:

@@ -7,12 +7,12 @@ unit-bearing name, a default and a check in ``__post_init__``.
 import dataclasses
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from barrier_builders.breakage import BondBreakage  # noqa: F401  (re-exported for scene users)
 from barrier_builders.parallel_bond import BondProperties
 from barrier_builders.place import BOND_LAWS
 
+from .contacts import DEBRIS, WALL, ContactMaterial
 from .geometry import Channel
 from .validate import ParameterError, check_choice, check_int, check_range, non_negative, positive
 
@@ -34,6 +34,12 @@ class NodeMaterial:
         check_range("node.poisson", self.poisson, -1.0, 0.5, lo_open=True)
         check_range("node.restitution", self.restitution, 0.0, 1.0, lo_open=True)
         non_negative("node.friction_coefficient", self.friction_coefficient)
+
+    def contact_material(self):
+        """The node as a debris contact partner (Hertz constants, restitution, friction)."""
+        return ContactMaterial(density_kg_m3=self.density_kg_m3, young_Pa=self.young_Pa,
+                               poisson=self.poisson, restitution=self.restitution,
+                               friction_coefficient=self.friction_coefficient)
 
 
 @dataclass(frozen=True)
@@ -100,6 +106,54 @@ class PointLoad:
 
 
 @dataclass(frozen=True)
+class LooseSphere:
+    """One debris sphere placed by hand (tests, boulders)."""
+    centre_m: tuple
+    radius_m: float
+    velocity_m_s: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        positive("sphere.radius_m", self.radius_m)
+        if len(self.centre_m) != 3 or len(self.velocity_m_s) != 3:
+            raise ParameterError(f"sphere: centre_m={self.centre_m!r} and velocity_m_s="
+                                 f"{self.velocity_m_s!r} must be (x, y, z)")
+
+
+@dataclass(frozen=True)
+class Debris:
+    """Debris grains: a packing (``sim.packing.DebrisSpec``) and/or hand-placed spheres.
+
+    In a channel scene a grain that crosses F3 (x > length) or F4 (y > height) is removed
+    and counted as passed; the check runs every ``removal_interval_steps``.
+    ``max_impact_speed_m_s`` is the fastest contact the time step must resolve."""
+    packing: object = None
+    spheres: tuple = ()
+    material: ContactMaterial = DEBRIS
+    removal_interval_steps: int = 20
+    max_impact_speed_m_s: float = 10.0
+
+    def __post_init__(self):
+        if self.packing is None and not self.spheres:
+            raise ParameterError("debris: needs a packing or at least one sphere")
+        check_int("debris.removal_interval_steps", self.removal_interval_steps, lo=1)
+        positive("debris.max_impact_speed_m_s", self.max_impact_speed_m_s)
+
+
+WALL_FACES = ("bed", "left", "side_near", "side_far")
+
+
+@dataclass(frozen=True)
+class Walls:
+    """The channel's rigid frictional walls (SPEC "Frame": F1 bed, F2 left, F5/F6 sides)."""
+    faces: tuple = WALL_FACES
+    material: ContactMaterial = WALL
+
+    def __post_init__(self):
+        for face in self.faces:
+            check_choice("walls.faces", face, WALL_FACES)
+
+
+@dataclass(frozen=True)
 class Outputs:
     """Where results go and how often. ``h5_path`` empty: no file (interactive use)."""
     h5_path: str = ""
@@ -163,7 +217,8 @@ class Scene:
     channel: Channel = None
     barrier: Barrier = None
     point_loads: tuple = ()
-    debris: object = None
+    debris: Debris = None
+    walls: Walls = None
     fluid: object = None
     outputs: Outputs = Outputs()
     run: RunControl = RunControl()
@@ -176,6 +231,8 @@ class Scene:
                                  "build the scene with Scene.in_channel")
         if self.point_loads and self.barrier is None:
             raise ParameterError("point_loads need a barrier to act on")
+        if self.walls is not None and self.channel is None:
+            raise ParameterError("walls need a channel (they are its faces)")
 
     @classmethod
     def in_channel(cls, channel, **kw):
@@ -193,5 +250,5 @@ class Scene:
         return json.dumps(dataclasses.asdict(self), default=default, sort_keys=True)
 
 
-__all__ = ["Barrier", "BondProperties", "Channel", "NodeMaterial", "Outputs", "PointLoad",
-           "RunControl", "Scene", "field"]
+__all__ = ["Barrier", "BondProperties", "Channel", "ContactMaterial", "Debris", "LooseSphere",
+           "NodeMaterial", "Outputs", "PointLoad", "RunControl", "Scene", "Walls"]

@@ -1,0 +1,73 @@
+"""Debris contacts (SPEC "DEM"): YADE's Hertz-Mindlin law with restitution per material pair.
+
+Pairs: debris-debris (70 GPa each side), debris-wall (the wall 700 GPa: stiffer, not rigid),
+debris-barrier node (the node 5 MPa, e = 0.3). ``Ip2_FrictMat_FrictMat_MindlinPhys`` turns
+each pair's restitution into its viscous damping through ``MatchMaker`` on material ids; the
+friction angle is the smaller of the pair's (all 0.7 in Table 1).
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .validate import check_range, non_negative, positive
+
+
+@dataclass(frozen=True)
+class ContactMaterial:
+    """A material that touches debris: density, Hertz elastic constants, restitution
+    against debris, Coulomb friction coefficient."""
+    density_kg_m3: float = 2500.0
+    young_Pa: float = 70e9
+    poisson: float = 0.3
+    restitution: float = 0.7
+    friction_coefficient: float = 0.7
+
+    def __post_init__(self):
+        positive("density_kg_m3", self.density_kg_m3)
+        positive("young_Pa", self.young_Pa)
+        check_range("poisson", self.poisson, -1.0, 0.5, lo_open=True)
+        check_range("restitution", self.restitution, 0.0, 1.0, lo_open=True)
+        non_negative("friction_coefficient", self.friction_coefficient)
+
+    def yade_material(self, label):
+        from yade.wrapper import FrictMat
+        return FrictMat(young=self.young_Pa, poisson=self.poisson, density=self.density_kg_m3,
+                        frictionAngle=math.atan(self.friction_coefficient), label=label)
+
+
+DEBRIS = ContactMaterial()
+WALL = ContactMaterial(density_kg_m3=2500.0, young_Pa=700e9)
+
+
+def effective_modulus(young_a, poisson_a, young_b, poisson_b):
+    """E* of a Hertz pair: 1/E* = (1 - nu_a^2)/E_a + (1 - nu_b^2)/E_b."""
+    return 1.0 / ((1 - poisson_a**2) / young_a + (1 - poisson_b**2) / young_b)
+
+
+def hertz_peak(m_eff_kg, r_eff_m, e_eff_Pa, speed_m_s):
+    """Peak overlap (m) and force (N) of an undamped Hertz impact at ``speed_m_s``:
+    (8/15) E* sqrt(R*) d^(5/2) = (1/2) m* v^2 and F = (4/3) E* sqrt(R*) d^(3/2)."""
+    overlap = (15.0 * m_eff_kg * speed_m_s**2 / (16.0 * e_eff_Pa * math.sqrt(r_eff_m)))**0.4
+    return overlap, 4.0 / 3.0 * e_eff_Pa * math.sqrt(r_eff_m) * overlap**1.5
+
+
+def hertz_critical_dt(m_eff_kg, r_eff_m, e_eff_Pa, speed_m_s):
+    """2 sqrt(m*/k) with k = 2 E* sqrt(R* d) the tangent normal stiffness at the peak overlap
+    of an impact at ``speed_m_s`` (the stiffest the contact gets). Mindlin's shear stiffness
+    is below the normal one for nu >= 0, so the normal one bounds the step."""
+    overlap, _ = hertz_peak(m_eff_kg, r_eff_m, e_eff_Pa, speed_m_s)
+    return 2.0 * math.sqrt(m_eff_kg / (2.0 * e_eff_Pa * math.sqrt(r_eff_m * overlap)))
+
+
+def pair_dt(radius_a_m, mat_a, radius_b_m, mat_b, speed_m_s, b_is_fixed=False):
+    """Hertz step bound of a pair of spheres (b of infinite radius for a wall: radius None)."""
+    m_a = mat_a.density_kg_m3 * 4 / 3 * np.pi * radius_a_m**3
+    if radius_b_m is None:
+        m_eff, r_eff = m_a, radius_a_m
+    else:
+        m_b = mat_b.density_kg_m3 * 4 / 3 * np.pi * radius_b_m**3
+        m_eff = m_a if b_is_fixed else m_a * m_b / (m_a + m_b)
+        r_eff = radius_a_m * radius_b_m / (radius_a_m + radius_b_m)
+    e_eff = effective_modulus(mat_a.young_Pa, mat_a.poisson, mat_b.young_Pa, mat_b.poisson)
+    return hertz_critical_dt(m_eff, r_eff, e_eff, speed_m_s)
