@@ -106,7 +106,7 @@ log "lnInclude links present"
 
 # 6. the solver: copy the tracked sources out of the tree (wmake writes Make/<arch> next to
 #    them), build only when their hash changed.
-hash="$(cd "$SOLVER_SRC" && find . -type f ! -path './Make/linux*' -print0 | sort -z \
+hash="$(cd "$SOLVER_SRC" && find . -type f ! -path './Make/linux*' -print0 | LC_ALL=C sort -z \
         | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)"
 if [[ -x "$BIN" && -f "$BIN.sha256" && "$(cat "$BIN.sha256")" == "$hash" ]]; then
   log "solver up to date ($BIN)"
