@@ -1,0 +1,462 @@
+"""Debris packing generator: a poly-disperse sphere packing filling the debris block.
+
+The block is L1 x H1 x W1 at the upstream end of the channel (SPEC "Frame"): x in [0, L1],
+y in [0, H1] (y = 0 is the bed), z in [0, W1]. Every sphere lies inside the block and no two
+spheres overlap (see "Overlap bound" below).
+
+Method ("fire-inflated", METHOD_VERSION)
+------------------------------------------
+1. Counts. The requested solid volume phi * V_block is split by mass fraction (one density
+   for all sizes, so mass fractions are volume fractions). For every size except the
+   smallest the count is the floor or the ceiling of its real-valued count; the smallest
+   size then takes the count that brings the total solid volume nearest to the target. Of the
+   2^(K-1) floor/ceil combinations the one with the smallest worst mass-fraction error is
+   kept (every size with a non-zero fraction gets at least one sphere). Hence
+       |phi_achieved - phi|       <= v_min / (2 V_block)          (phi_tolerance)
+       |f_achieved_k - f_k|        <= sum_j v_j / V_solid_achieved (mass_fraction_tolerance)
+   with v_j the volume of one sphere of size j (proof in the docstrings of those functions).
+2. Positions. Centres are drawn uniformly at random (numpy PCG64 from the seed) inside the
+   block shrunk by each sphere's radius. At dense targets they overlap a lot.
+3. Overlap removal. The harmonic soft-sphere energy
+       U = 1/2 sum_pairs max(0, s(r_i + r_j) - |x_i - x_j|)^2 + 1/2 sum_walls max(0, ...)^2
+   with radii inflated by s = 1 + INFLATION is minimised by FIRE (Bitzek et al. 2006) with
+   Verlet neighbour lists from scipy's cKDTree. It stops as soon as the TRUE (uninflated)
+   spheres are all separated from each other and from the six faces; the inflation makes
+   this happen at a finite number of iterations. This is the standard "quench from random
+   positions" protocol of jamming studies (O'Hern et al. 2003); it reaches any target below
+   the jamming density of the mixture in the walled box (about 0.62-0.64 for the default
+   block and the 0.04/0.08 m mixture, lower for blocks only a few big diameters wide).
+   Pure numpy/scipy and single threaded: bit-for-bit reproducible from the seed.
+4. Check. All pairs within r_i + r_j are searched again with a fresh KD-tree, and the
+   containment is checked; a failure raises RuntimeError (never seen).
+
+Overlap bound: ZERO. The returned spheres have |x_i - x_j| >= r_i + r_j for every pair and
+r_i <= x_i <= L - r_i on every axis (exact float comparisons); many pairs touch to within
+the inflation margin, i.e. gaps lie in [0, INFLATION (r_i + r_j)].
+
+Cost (this machine, 2 shared cores): see the module's test file and the project report; the
+default block at phi = 0.6041 (about 8,200 spheres) takes tens of seconds, phi < 0.3 about
+a second.
+
+YADE: this module does not import YADE and never touches the global scene ``O``; it may be
+called at any time, including while a simulation is set up. The caller puts the spheres into
+its scene itself (e.g. ``utils.sphere(c, r, material=...)`` for each row).
+
+Cache: packings are stored as .npz files named by a SHA-256 of (method version, diameters,
+mass fractions, solid fraction, block, seed) in ``DEBRISFLOW_PACKING_CACHE`` or
+``/var/cache/debrisflow/packings``; a hit returns the identical arrays with from_cache=True.
+The density does not change the geometry and is not part of the key.
+"""
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import os
+import tempfile
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .validate import ParameterError, check_int, check_range, positive
+
+METHOD_VERSION = "fire-inflated-1"
+DEFAULT_CACHE_DIR = "/var/cache/debrisflow/packings"
+CACHE_ENV = "DEBRISFLOW_PACKING_CACHE"
+
+# Highest solid fraction accepted by DebrisSpec. The 0.04/0.08 m 20/80 mixture quenched from
+# random positions jams near 0.62-0.64 in the default block; above PHI_MAX no packing of
+# this kind is attempted. A target below PHI_MAX that the minimiser cannot reach in a small
+# block (wall effect) raises ParameterError from make_packing.
+PHI_MAX = 0.62
+# Radii are inflated by this relative amount during the minimisation (see the module doc).
+INFLATION = 2.0e-3
+MAX_SIZES = 8
+FRACTION_SUM_TOL = 1e-9
+
+
+def _sphere_volume(d):
+    return math.pi * d ** 3 / 6.0
+
+
+def _as_float_tuple(name, value):
+    if isinstance(value, (str, bytes)):
+        raise ParameterError(f"{name}={value!r}: must be a sequence of numbers")
+    try:
+        items = tuple(value)
+    except TypeError:
+        items = (value,)
+    out = []
+    for i, v in enumerate(items):
+        check_range(f"{name}[{i}]", v)
+        out.append(float(v))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class DebrisSpec:
+    """What to pack. Lists are accepted and stored as tuples.
+
+    diameters_m: sphere diameters (distinct, positive, each smaller than every block side).
+    mass_fractions: one per diameter, each in (0, 1], summing to 1 (within 1e-9).
+    solid_fraction: target phi, in [phi_min, PHI_MAX] where phi_min gives every size at
+        least one sphere (see ``solid_fraction_range``).
+    block_m: (length_m, height_m, width_m) = (L1, H1, W1) along x, y, z.
+    seed: integer >= 0 for the random positions.
+    density_kg_m3: grain density (one for all sizes), for masses only.
+    """
+    diameters_m: tuple = (0.04, 0.08)
+    mass_fractions: tuple = (0.2, 0.8)
+    solid_fraction: float = 0.4983
+    block_m: tuple = (1.2, 1.05, 1.2)
+    seed: int = 0
+    density_kg_m3: float = 2500.0
+
+    def __post_init__(self):
+        d = _as_float_tuple("diameters_m", self.diameters_m)
+        w = _as_float_tuple("mass_fractions", self.mass_fractions)
+        b = _as_float_tuple("block_m", self.block_m)
+        object.__setattr__(self, "diameters_m", d)
+        object.__setattr__(self, "mass_fractions", w)
+        object.__setattr__(self, "block_m", b)
+        if not 1 <= len(d) <= MAX_SIZES:
+            raise ParameterError(f"diameters_m={d!r}: needs 1 to {MAX_SIZES} sizes")
+        for i, di in enumerate(d):
+            positive(f"diameters_m[{i}]", di)
+        if len(set(d)) != len(d):
+            raise ParameterError(f"diameters_m={d!r}: sizes must be distinct")
+        if len(w) != len(d):
+            raise ParameterError(f"mass_fractions={w!r}: needs one value per diameter "
+                                 f"({len(d)} diameters, {len(w)} fractions)")
+        for i, wi in enumerate(w):
+            check_range(f"mass_fractions[{i}]", wi, 0.0, 1.0, lo_open=True)
+        if abs(sum(w) - 1.0) > FRACTION_SUM_TOL:
+            raise ParameterError(f"mass_fractions={w!r}: must sum to 1 (sum is {sum(w)!r})")
+        if len(b) != 3:
+            raise ParameterError(f"block_m={b!r}: needs (length_m, height_m, width_m)")
+        for name, v in zip(("block_m.length_m", "block_m.height_m", "block_m.width_m"), b):
+            positive(name, v)
+            if v <= max(d):
+                raise ParameterError(f"{name}={v!r}: must exceed the largest diameter "
+                                     f"{max(d)!r} m, allowed range is ({max(d):g}, inf)")
+        object.__setattr__(self, "seed", check_int("seed", self.seed, lo=0, hi=2 ** 63 - 1))
+        positive("density_kg_m3", self.density_kg_m3)
+        lo, hi = self.solid_fraction_range()
+        check_range("solid_fraction", self.solid_fraction, lo, hi)
+
+    @property
+    def block_volume_m3(self):
+        L, H, W = self.block_m
+        return L * H * W
+
+    def solid_fraction_range(self):
+        """(phi_min, PHI_MAX): phi_min is where every size gets a sphere by rounding."""
+        V = self.block_volume_m3
+        lo = max(_sphere_volume(di) / (2.0 * wi * V)
+                 for di, wi in zip(self.diameters_m, self.mass_fractions))
+        return lo, PHI_MAX
+
+
+@dataclass(frozen=True)
+class Packing:
+    """A packing: pure data. Rows of centres_m / radii_m are sorted by size index
+    (``species`` gives the index into spec.diameters_m)."""
+    centres_m: np.ndarray
+    radii_m: np.ndarray
+    species: np.ndarray
+    counts: tuple
+    achieved_solid_fraction: float
+    achieved_mass_fractions: tuple
+    phi_tolerance: float
+    mass_fraction_tolerance: float
+    max_relative_overlap: float
+    spec: DebrisSpec
+    from_cache: bool
+    generation_wall_s: float
+    iterations: int
+    cache_path: str = ""
+
+    @property
+    def masses_kg(self):
+        return self.spec.density_kg_m3 * 4.0 / 3.0 * math.pi * self.radii_m ** 3
+
+
+# ----------------------------------------------------------------------------- counts
+def choose_counts(spec):
+    """Sphere counts per size (tuple), see the module doc, step 1.
+
+    Every size but the smallest takes floor or ceil of its real count (n_k v_k within v_k of
+    w_k V_s); the smallest size then rounds the remaining volume to the nearest count, so the
+    total solid volume is within v_min / 2 of the target V_s = phi V_block. Among these
+    combinations the smallest worst mass-fraction error wins (ties: the smaller total-volume
+    error, then the first in order)."""
+    d = np.asarray(spec.diameters_m)
+    w = np.asarray(spec.mass_fractions)
+    v = math.pi * d ** 3 / 6.0
+    vs = spec.solid_fraction * spec.block_volume_m3
+    ismall = int(np.argmin(d))
+    others = [k for k in range(len(d)) if k != ismall]
+    real = w * vs / v
+    best = None
+    for choice in itertools.product((0, 1), repeat=len(others)):
+        n = np.zeros(len(d), dtype=np.int64)
+        for k, c in zip(others, choice):
+            n[k] = max(1, int(math.floor(real[k])) + c)
+        rest = vs - float(np.dot(n, v))
+        n[ismall] = max(1, int(math.floor(rest / v[ismall] + 0.5)))
+        vol = float(np.dot(n, v))
+        err = float(np.max(np.abs(n * v / vol - w)))
+        key = (err, abs(vol - vs))
+        if best is None or key < best[0]:
+            best = (key, tuple(int(x) for x in n))
+    return best[1]
+
+
+def phi_tolerance(spec):
+    """|phi_achieved - phi| <= v_min / (2 V_block): the smallest size rounds the remaining
+    volume to its nearest multiple of v_min (choose_counts)."""
+    return _sphere_volume(min(spec.diameters_m)) / (2.0 * spec.block_volume_m3)
+
+
+def mass_fraction_tolerance(spec, counts=None):
+    """Bound on |f_achieved_k - f_k| for every size k: sum_j v_j / V_solid_achieved.
+
+    Proof: for k not the smallest, |n_k v_k - w_k V_s| <= v_k (floor or ceil); the smallest
+    takes the rest to within v_min/2, so |n_s v_s - w_s V_s| <= sum_{j != s} v_j + v_min/2 -
+    sum_{j!=s} w_j... bounded by sum_j v_j. With |V_a - V_s| <= v_min/2,
+    |n_k v_k / V_a - w_k| <= (|n_k v_k - w_k V_s| + w_k |V_s - V_a|) / V_a
+                          <= sum_j v_j / V_a (using w_k <= 1 and the bounds above, two sizes
+    or more; one size gives 0). The chosen combination is never worse than the all-nearest
+    one, which satisfies this bound."""
+    if len(spec.diameters_m) == 1:
+        return 0.0
+    if counts is None:
+        counts = choose_counts(spec)
+    v = [_sphere_volume(di) for di in spec.diameters_m]
+    va = sum(n * vi for n, vi in zip(counts, v))
+    return sum(v) / va
+
+
+# ----------------------------------------------------------------------------- minimiser
+class _Unreachable(Exception):
+    pass
+
+
+def _pairs(x, r_inf, skin):
+    tree = cKDTree(x)
+    p = tree.query_pairs(2.0 * float(r_inf.max()) + skin, output_type="ndarray")
+    if len(p) == 0:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    i, j = p[:, 0], p[:, 1]
+    dist = np.linalg.norm(x[j] - x[i], axis=1)
+    keep = dist < r_inf[i] + r_inf[j] + skin
+    i, j = i[keep], j[keep]
+    order = np.lexsort((j, i))          # deterministic, cache-friendly order
+    return i[order].astype(np.intp), j[order].astype(np.intp)
+
+
+def _relax(x, r, box, max_iter, log=None):
+    """FIRE on the inflated harmonic energy until the true spheres are all separated.
+
+    Returns (x, iterations). Raises _Unreachable if max_iter is exceeded."""
+    n = len(r)
+    r_inf = r * (1.0 + INFLATION)
+    rmin = float(r.min())
+    skin = 0.3 * rmin
+    box = np.asarray(box, dtype=float)
+    # FIRE parameters (Bitzek et al. 2006), unit mass and unit stiffness.
+    dt_max, dt = 0.2, 0.05
+    n_min, f_inc, f_dec, a_start, f_a = 5, 1.1, 0.5, 0.1, 0.99
+    alpha, since_neg = a_start, 0
+    v = np.zeros_like(x)
+    i, j = _pairs(x, r_inf, skin)
+    x_ref = x.copy()
+    sum_r = r[i] + r[j]
+    sum_ri = r_inf[i] + r_inf[j]
+    for it in range(1, max_iter + 1):
+        if np.max(np.abs(x - x_ref)) > 0.5 * skin / math.sqrt(3.0):
+            i, j = _pairs(x, r_inf, skin)
+            x_ref = x.copy()
+            sum_r = r[i] + r[j]
+            sum_ri = r_inf[i] + r_inf[j]
+        dx = x[j] - x[i]
+        dist = np.sqrt(np.einsum("ij,ij->i", dx, dx))
+        # true separation and walls: the exit test
+        true_ok = (dist.size == 0 or bool(np.all(dist >= sum_r)))
+        if true_ok:
+            lo_ok = np.all(x >= r[:, None])
+            hi_ok = np.all(x <= box[None, :] - r[:, None])
+            if lo_ok and hi_ok:
+                return x, it - 1
+        ov = sum_ri - dist
+        m = ov > 0.0
+        f = np.zeros_like(x)
+        if np.any(m):
+            im, jm = i[m], j[m]
+            fp = dx[m] * (ov[m] / np.maximum(dist[m], 1e-300))[:, None]
+            for c in range(3):
+                f[:, c] += np.bincount(jm, weights=fp[:, c], minlength=n)
+                f[:, c] -= np.bincount(im, weights=fp[:, c], minlength=n)
+        f += np.maximum(r_inf[:, None] - x, 0.0)
+        f -= np.maximum(x + r_inf[:, None] - box[None, :], 0.0)
+        # FIRE step
+        p = float(np.vdot(f, v))
+        if p > 0.0:
+            vn = math.sqrt(float(np.vdot(v, v)))
+            fn = math.sqrt(float(np.vdot(f, f)))
+            if fn > 0.0:
+                v = (1.0 - alpha) * v + (alpha * vn / fn) * f
+            since_neg += 1
+            if since_neg > n_min:
+                dt = min(dt * f_inc, dt_max)
+                alpha *= f_a
+        else:
+            v[:] = 0.0
+            dt *= f_dec
+            alpha = a_start
+            since_neg = 0
+        v += f * dt
+        x = x + v * dt
+        if log is not None and it % 500 == 0:
+            log(f"it {it} max_ov/rmin {float(np.max(ov, initial=0.0)) / rmin:.3e} dt {dt:.3g}")
+    raise _Unreachable(max_iter)
+
+
+def check_packing(centres, radii, box):
+    """(max relative pair overlap, max relative wall overlap), relative to the smaller radius
+    of the pair (resp. the sphere's radius); <= 0 means no overlap. Full KD-tree search."""
+    centres = np.asarray(centres, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    box = np.asarray(box, dtype=float)
+    worst_pair = -np.inf
+    if len(radii) > 1:
+        tree = cKDTree(centres)
+        p = tree.query_pairs(2.0 * float(radii.max()), output_type="ndarray")
+        if len(p):
+            i, j = p[:, 0], p[:, 1]
+            dist = np.linalg.norm(centres[j] - centres[i], axis=1)
+            rel = (radii[i] + radii[j] - dist) / np.minimum(radii[i], radii[j])
+            worst_pair = float(rel.max())
+    lo = (radii[:, None] - centres) / radii[:, None]
+    hi = (centres + radii[:, None] - box[None, :]) / radii[:, None]
+    worst_wall = float(max(lo.max(), hi.max()))
+    return worst_pair, worst_wall
+
+
+def max_iterations(n_spheres):
+    """Iteration budget of the minimiser; beyond it the target is declared unreachable."""
+    return 20000 + 2 * n_spheres
+
+
+def _generate(spec, log=None):
+    counts = choose_counts(spec)
+    d = np.asarray(spec.diameters_m)
+    species = np.repeat(np.arange(len(d)), counts)
+    r = 0.5 * d[species]
+    box = np.asarray(spec.block_m)
+    rng = np.random.default_rng(spec.seed)
+    u = rng.random((len(r), 3))
+    x = r[:, None] + u * (box[None, :] - 2.0 * r[:, None])
+    try:
+        x, iters = _relax(x, r, box, max_iterations(len(r)), log=log)
+    except _Unreachable:
+        lo, _ = spec.solid_fraction_range()
+        raise ParameterError(
+            f"solid_fraction={spec.solid_fraction!r}: not reached without overlap in the block "
+            f"{spec.block_m!r} m by the minimiser (gave up after {max_iterations(len(r))} "
+            f"iterations); this block's reachable range is below the jamming density of the "
+            f"mixture against its walls: use a lower value within [{lo:g}, {PHI_MAX:g}] or a "
+            f"larger block") from None
+    pair, wall = check_packing(x, r, box)
+    if pair > 0.0 or wall > 0.0:
+        raise RuntimeError(f"packing check failed: pair overlap {pair}, wall {wall}")
+    return x, r, species, counts, iters
+
+
+# ----------------------------------------------------------------------------- cache
+def cache_key(spec):
+    payload = {
+        "method": METHOD_VERSION,
+        "inflation": INFLATION,
+        "diameters_m": [repr(float(v)) for v in spec.diameters_m],
+        "mass_fractions": [repr(float(v)) for v in spec.mass_fractions],
+        "solid_fraction": repr(float(spec.solid_fraction)),
+        "block_m": [repr(float(v)) for v in spec.block_m],
+        "seed": int(spec.seed),
+    }
+    text = json.dumps(payload, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def cache_dir():
+    return os.environ.get(CACHE_ENV) or DEFAULT_CACHE_DIR
+
+
+def _load(path, key):
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if str(z["key"]) != key:
+                return None
+            return (z["centres_m"].copy(), z["radii_m"].copy(), z["species"].copy(),
+                    tuple(int(c) for c in z["counts"]), float(z["generation_wall_s"]),
+                    int(z["iterations"]))
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def _save(path, key, x, r, species, counts, wall_s, iters):
+    folder = os.path.dirname(path)
+    try:
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, key=np.array(key), centres_m=x, radii_m=r, species=species,
+                     counts=np.array(counts, dtype=np.int64),
+                     generation_wall_s=np.array(wall_s), iterations=np.array(iters))
+        os.replace(tmp, path)
+    except OSError as exc:
+        warnings.warn(f"packing cache not written ({path}): {exc}")
+
+
+# ----------------------------------------------------------------------------- API
+def make_packing(spec, use_cache=True, cache_folder=None, log=None):
+    """The packing for ``spec`` (a DebrisSpec), from the cache when there.
+
+    cache_folder overrides DEBRISFLOW_PACKING_CACHE / the default folder. Raises
+    ParameterError (naming solid_fraction) when the target cannot be reached. Does not use
+    YADE (safe to call with a scene set up)."""
+    if not isinstance(spec, DebrisSpec):
+        raise ParameterError(f"spec={spec!r}: must be a DebrisSpec")
+    key = cache_key(spec)
+    path = os.path.join(cache_folder or cache_dir(), f"packing-{key[:32]}.npz")
+    hit = _load(path, key) if use_cache and os.path.exists(path) else None
+    if hit is not None:
+        x, r, species, counts, wall_s, iters = hit
+        from_cache = True
+    else:
+        t0 = time.perf_counter()
+        x, r, species, counts, iters = _generate(spec, log=log)
+        wall_s = time.perf_counter() - t0
+        from_cache = False
+        if use_cache:
+            _save(path, key, x, r, species, counts, wall_s, iters)
+    for a in (x, r, species):
+        a.setflags(write=False)
+    v = 4.0 / 3.0 * math.pi * r ** 3
+    vs = float(v.sum())
+    fractions = tuple(float(v[species == k].sum() / vs) for k in range(len(spec.diameters_m)))
+    pair, wall = check_packing(x, r, spec.block_m) if from_cache else (None, None)
+    if from_cache and (pair > 0.0 or wall > 0.0):
+        raise RuntimeError(f"cached packing {path} overlaps: pair {pair}, wall {wall}")
+    return Packing(
+        centres_m=x, radii_m=r, species=species, counts=counts,
+        achieved_solid_fraction=vs / spec.block_volume_m3,
+        achieved_mass_fractions=fractions,
+        phi_tolerance=phi_tolerance(spec),
+        mass_fraction_tolerance=mass_fraction_tolerance(spec, counts),
+        max_relative_overlap=0.0, spec=spec, from_cache=from_cache,
+        generation_wall_s=wall_s, iterations=iters,
+        cache_path=path if use_cache else "")
