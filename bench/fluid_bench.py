@@ -46,10 +46,9 @@ def per_step_from_log(log, skip=5):
     return (t[-1] - t[skip]) / (len(t) - 1 - skip), len(t)
 
 
-def standalone(base, end_s, max_dt_s=None, name="serial"):
-    spec = FluidSpec(end_time_s=end_s, write_interval_s=end_s)
-    if max_dt_s:
-        spec = FluidSpec(end_time_s=end_s, write_interval_s=end_s, max_delta_t_s=max_dt_s)
+def standalone(base, end_s, max_dt_s=None, name="serial", cell_m=0.15):
+    spec = FluidSpec(end_time_s=end_s, write_interval_s=end_s, cell_size_m=cell_m,
+                     max_delta_t_s=max_dt_s or FluidSpec().max_delta_t_s)
     fc = write_channel_case(base / name, Channel(), spec)
     t0 = time.perf_counter()
     run_foam([solver_path()], fc.path, timeout_s=3600)
@@ -59,15 +58,16 @@ def standalone(base, end_s, max_dt_s=None, name="serial"):
                 "n_steps": n, "wall_s": wall, "s_per_step": per}
 
 
-def mpi(base, end_s):
-    fc = write_channel_case(base / "mpi", Channel(), FluidSpec(end_time_s=end_s,
-                                                               write_interval_s=end_s), n_procs=2)
+def mpi(base, end_s, name="mpi", cell_m=0.15):
+    fc = write_channel_case(base / name, Channel(),
+                            FluidSpec(end_time_s=end_s, write_interval_s=end_s, cell_size_m=cell_m),
+                            n_procs=2)
     run_foam(["decomposePar", "-force"], fc.path, timeout_s=600)
     t0 = time.perf_counter()
     run_foam([solver_path()], fc.path, timeout_s=3600, np=2)
     wall = time.perf_counter() - t0
     per, n = per_step_from_log(fc.path / "log.debrisInterFoam")
-    return {"n_procs": 2, "n_steps": n, "wall_s": wall, "s_per_step": per}
+    return {"n_procs": 2, "n_cells": fc.n_cells, "n_steps": n, "wall_s": wall, "s_per_step": per}
 
 
 def coupled(base, end_s, dt_couple):
@@ -100,6 +100,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--end", type=float, default=0.5, help="simulated time, s")
     ap.add_argument("--couple", type=float, default=2e-3, help="coupling interval, s")
+    ap.add_argument("--fine", type=float, default=0.075,
+                    help="also time serial vs 2 ranks at this cell size (0: skip)")
     ap.add_argument("--out", default=str(Path(__file__).with_name("fluid_results.json")))
     args = ap.parse_args()
     if not solver_built():
@@ -117,12 +119,20 @@ def main():
         par = mpi(base, args.end)
         par["speedup"] = serial["s_per_step"] / par["s_per_step"]
         print("mpi:", par, flush=True)
+        fine = None
+        if args.fine > 0:
+            end_f = min(args.end, 0.2)
+            _, fs = standalone(base, end_f, name="fine_serial", cell_m=args.fine)
+            fp = mpi(base, end_f, name="fine_mpi", cell_m=args.fine)
+            fine = {"cell_size_m": args.fine, "serial": fs, "mpi": fp,
+                    "speedup": fs["s_per_step"] / fp["s_per_step"]}
+            print("fine mesh:", fine, flush=True)
     finally:
         shutil.rmtree(base, ignore_errors=True)
     res = {"case": "Channel() defaults, FluidSpec() defaults, water released from the block",
            "machine": {"cpus": __import__("os").cpu_count(), "python": platform.python_version()},
            "date": time.strftime("%Y-%m-%d %H:%M:%S"),
-           "standalone": serial, "standalone_dt_coupling": serial2, "coupled": cpl, "coupled_short_interval": cpl_step, "mpi": par}
+           "standalone": serial, "standalone_dt_coupling": serial2, "coupled": cpl, "coupled_short_interval": cpl_step, "mpi": par, "mpi_fine_mesh": fine}
     Path(args.out).write_text(json.dumps(res, indent=2) + "\n")
     print("wrote", args.out)
 

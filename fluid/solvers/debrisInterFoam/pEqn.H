@@ -147,11 +147,11 @@
 
             if (anyParticles)
             {
-                // in the particle zone, away from the free surface (alpha < 0.01 or > 0.99):
-                // superficial velocity rebuilt from the fluxes
+                // in the particle zone: superficial velocity rebuilt from the fluxes, except in
+                // interface cells (0.01 <= alpha <= 0.99), where the momentum form's density
+                // weighting is needed (a flux-rebuilt U at a free surface inside a packing
+                // feeds spurious currents: 5x larger in test_fluid_hydrostatic)
                 const volVectorField Uflux(fvc::reconstruct(phi)/epsf);
-                // not in interface cells: there the momentum form's density weighting is needed
-                // (flux-rebuilt U at a free surface inside a packing feeds spurious currents)
                 const scalar alphaPureBand = 0.49;
                 forAll(U, celli)
                 {
