@@ -131,6 +131,12 @@ def default_reporters(scene):
     out = [rep.EnergyReporter(dt)]
     if scene.barrier is not None:
         out += [rep.AnchorReactionReporter(dt), rep.BondForceReporter(dt), rep.NetDeformationReporter(dt)]
+    if scene.debris is not None:
+        out.append(rep.DebrisReporter(dt))
+        if scene.barrier is not None:
+            out.append(rep.ImpactReporter(dt))
+    if scene.outputs.snapshot_interval_s > 0:
+        out.append(rep.SnapshotReporter(scene.outputs.snapshot_interval_s))
     return out
 
 
@@ -232,6 +238,9 @@ def _restitution_by_pair(scene, built):
     if "barrier_node" in built.material_ids:
         pairs.append((built.material_ids["debris"], built.material_ids["barrier_node"],
                       scene.barrier.node.restitution))
+        if "wall" in built.material_ids:   # the net's bottom row rests on the bed
+            pairs.append((built.material_ids["wall"], built.material_ids["barrier_node"],
+                          scene.barrier.node.restitution))
     ip2 = [f for f in built.interaction_loop.physDispatcher.functors if f.label == "hertz_mindlin"][0]
     ip2.en = MatchMaker(matches=pairs)
     ip2.es = MatchMaker(matches=pairs)
@@ -307,8 +316,8 @@ def build(scene, reporters=None):
         built.writer.set_attr("dt_s", built.dt_s)
         built.writer.set_attr("dt_limit_s", built.dt_limit_s)
         chosen = default_reporters(scene) if reporters is None else reporters
-        built.dispatcher = rep.Dispatcher(built, chosen, built.writer)
         period = max(1, int(min(r.interval_s for r in chosen) / built.dt_s)) if chosen else 1
+        built.dispatcher = rep.Dispatcher(built, chosen, built.writer, period * built.dt_s)
         engines.append(PyRunner(command="_debrisflow_built.dispatcher()", iterPeriod=period,
                                 label="reporters"))
     engines.append(NewtonIntegrator(gravity=gravity, damping=scene.run.local_damping,

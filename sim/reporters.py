@@ -47,6 +47,25 @@ class State:
         _, vec = reader.force_vectors()
         return idx, f_n, vec
 
+    def _read_debris_positions(self):
+        return self._built.debris.positions()
+
+    def _read_debris_velocities(self):
+        return self._built.debris.velocities()
+
+    def _read_debris_forces_on_nodes_N(self):
+        """(N, 3) force that grains put on each barrier node through contacts."""
+        from yade import O
+        placed = self._built.placed
+        out = np.zeros((len(placed.body_ids), 3))
+        for k, nid in enumerate(placed.body_ids):
+            for i in O.bodies[int(nid)].intrs():
+                if not i.isReal or type(i.phys).__name__ != "MindlinPhys":
+                    continue
+                f = np.array(tuple(i.phys.normalForce + i.phys.shearForce))
+                out[k] += f if i.id2 == nid else -f
+        return out
+
     def _read_anchor_reaction_N(self):
         from yade import O
         ids = self._built.placed.anchor_body_ids
@@ -151,17 +170,18 @@ class NetDeformationReporter(Reporter):
 class Dispatcher:
     """Called every step by the PyRunner ``reporters``; reports the due reporters from one State."""
 
-    def __init__(self, built, reporters, writer):
+    def __init__(self, built, reporters, writer, call_period_s):
         self.built = built
         self.reporters = list(reporters)
         self.writer = writer
         self.next_due_s = [0.0] * len(self.reporters)
+        self.slack_s = 0.5 * call_period_s   # due within half a call: no report slips a call
         self.reports = 0
 
     def __call__(self, force=False):
         from yade import O
         t = O.time
-        due = [k for k, t_next in enumerate(self.next_due_s) if force or t >= t_next - 1e-12]
+        due = [k for k, t_next in enumerate(self.next_due_s) if force or t >= t_next - self.slack_s]
         if not due:
             return
         state = State(self.built)
@@ -175,3 +195,96 @@ class Dispatcher:
         self(force=True)
         for r in self.reporters:
             r.finish(state, self.writer)
+
+
+def node_normals(placed, positions_m):
+    """Unit normal of the deformed net at each node: the least-variance direction of the node
+    and its bonded neighbours (a local plane fit), oriented downstream (+x)."""
+    n = len(positions_m)
+    pairs = placed.bond_body_ids
+    local = np.searchsorted(placed.body_ids, pairs)
+    count = np.ones(n)
+    total = positions_m.copy()
+    outer = np.einsum("ni,nj->nij", positions_m, positions_m)
+    for a, b in ((local[:, 0], local[:, 1]), (local[:, 1], local[:, 0])):
+        np.add.at(count, a, 1.0)
+        np.add.at(total, a, positions_m[b])
+        np.add.at(outer, a, np.einsum("ni,nj->nij", positions_m[b], positions_m[b]))
+    mean = total / count[:, None]
+    cov = outer / count[:, None, None] - np.einsum("ni,nj->nij", mean, mean)
+    _, vecs = np.linalg.eigh(cov)
+    normal = vecs[:, :, 0]
+    normal *= np.where(normal[:, 0] < 0, -1.0, 1.0)[:, None]
+    return normal
+
+
+class ImpactReporter(Reporter):
+    """The force debris exerts on the barrier: each node's contact forces from grains,
+    projected on the deformed net's local normal and summed (SPEC); also the resultant."""
+    name = "impact"
+    needs = ("node_positions_m", "debris_forces_on_nodes_N")
+
+    def report(self, state, writer):
+        f = state.debris_forces_on_nodes_N
+        normal = node_normals(state._built.placed, state.node_positions_m)
+        writer.append(self.name, "time_s", state.time_s, "s")
+        writer.append(self.name, "impact_force_N", float(np.sum(np.einsum("ni,ni->n", f, normal))), "N")
+        writer.append(self.name, "resultant_N", f.sum(axis=0), "N")
+        writer.append(self.name, "loaded_nodes", int(np.count_nonzero(np.any(f != 0, axis=1))), "1")
+
+
+class DebrisReporter(Reporter):
+    """Retained, in-flight and passed mass; mean velocity along x and y; the fastest grain;
+    the grains' kinetic energy; F_T = m_T g sin(theta) with m_T the initial debris mass."""
+    name = "debris"
+    needs = ("debris_velocities", "node_positions_m")
+
+    def report(self, state, writer):
+        built = state._built
+        acc = built.debris
+        x_ret = (float(state.node_positions_m[:, 0].max()) if built.placed is not None
+                 else float("inf"))
+        retained, in_flight, passed = acc.split(x_ret)
+        idx, vel = state.debris_velocities
+        m = acc.masses[idx]
+        g = self.name
+        writer.append(g, "time_s", state.time_s, "s")
+        writer.append(g, "retained_mass_kg", retained, "kg")
+        writer.append(g, "in_flight_mass_kg", in_flight, "kg")
+        writer.append(g, "passed_mass_kg", passed, "kg")
+        writer.append(g, "retained_fraction", retained / acc.initial_mass_kg, "1")
+        writer.append(g, "mean_velocity_x_m_s", float(vel[:, 0].mean()) if len(idx) else 0.0, "m/s")
+        writer.append(g, "mean_velocity_y_m_s", float(vel[:, 1].mean()) if len(idx) else 0.0, "m/s")
+        speed = np.linalg.norm(vel, axis=1)
+        writer.append(g, "max_speed_m_s", float(speed.max()) if len(idx) else 0.0, "m/s")
+        writer.append(g, "kinetic_energy_J", float(0.5 * np.sum(m * speed**2)), "J")
+        writer.file[f"series/{g}"].attrs["initial_mass_kg"] = acc.initial_mass_kg
+        if built.scene.channel is not None:
+            theta = np.radians(built.scene.channel.slope_deg)
+            writer.file[f"series/{g}"].attrs["F_T_N"] = acc.initial_mass_kg * 9.81 * np.sin(theta)
+
+
+class SnapshotReporter(Reporter):
+    """Grains (positions, radii, velocities), nodes, and intact bonds with their forces."""
+    name = "snapshots"
+    needs = ("debris_positions", "debris_velocities")
+
+    def __init__(self, interval_s):
+        super().__init__(interval_s)
+        self.count = 0
+
+    def report(self, state, writer):
+        built = state._built
+        base = f"snapshots/{self.count:05d}"
+        idx, pos = state.debris_positions
+        _, vel = state.debris_velocities
+        writer.write_array(f"{base}/grain_positions_m", pos, "m", time_s=state.time_s)
+        writer.write_array(f"{base}/grain_radii_m", built.debris_radii_m[idx], "m")
+        writer.write_array(f"{base}/grain_velocities_m_s", vel, "m/s")
+        if built.placed is not None:
+            writer.write_array(f"{base}/node_positions_m", state.node_positions_m, "m")
+            bidx, _, vec = state.bond_forces
+            writer.write_array(f"{base}/bond_nodes", np.searchsorted(built.placed.body_ids,
+                                                                     built.placed.bond_body_ids[bidx]), "1")
+            writer.write_array(f"{base}/bond_force_N", np.linalg.norm(vec, axis=1), "N")
+        self.count += 1

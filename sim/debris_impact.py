@@ -1,0 +1,86 @@
+"""The dry debris-flow impact of the paper's Fig. 4 (Section 3), as a scene from parameters.
+
+A bi-disperse block (L1 x H1 x W1 at the upstream end) released down the channel tilted by
+theta, onto a barrier across the channel at x = L2, anchored to the bed and both side walls.
+
+Presets
+- ``paper``: Table 1 geometry and grain sizes, 7.5 s (about 9,000 grains: days here).
+- ``quick``: lengths scaled by 1/2 with the grain sizes kept (so about 1/8 of the grains and
+  the same contact physics), simulated time scaled by sqrt(1/2) (Froude similarity: the
+  flow's velocities scale with sqrt(g L), times with sqrt(L / g)); the net's spacing and
+  wires are kept, so its stiffness relative to the debris load is 4x the paper's per unit
+  area of impact: deflections are smaller than at full scale.
+- ``test``: a 0.3 m block in a 2.4 m channel for 1 s, for CI.
+"""
+import math
+
+from barrier_builders.parallel_bond import BondProperties
+
+from .geometry import Channel
+from .packing import DebrisSpec
+from .scene import Barrier, Debris, Outputs, RunControl, Scene, Walls
+from .validate import check_choice, positive
+
+DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_type="I",
+                barrier_height_m=1.48, channel_length_m=9.0, channel_width_m=1.2,
+                channel_height_m=2.0, block_length_m=1.2, block_height_m=1.05, barrier_x_m=6.0,
+                diameters_m=(0.04, 0.08), mass_fractions=(0.2, 0.8), seed=0,
+                bond_k_n_per_area_N_m3=2e8, bond_strength_Pa=1e8, end_time_s=7.5, dt_s=0.0,
+                dt_safety=0.5, max_impact_speed_m_s=10.0, report_interval_s=0.005,
+                snapshot_interval_s=0.25, out_dir=".", tag="")
+PRESETS = {
+    "paper": {},
+    "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
+                  block_length_m=0.6, block_height_m=0.525, barrier_x_m=3.0,
+                  barrier_height_m=0.74, end_time_s=5.3, snapshot_interval_s=0.25),
+    "test": dict(channel_length_m=2.4, channel_width_m=0.32, channel_height_m=0.6,
+                 block_length_m=0.3, block_height_m=0.3, barrier_x_m=1.2, barrier_height_m=0.3,
+                 end_time_s=1.0, report_interval_s=0.005, snapshot_interval_s=0.25),
+}
+
+
+def scene_from_params(p):
+    check_choice("preset", p["preset"], PRESETS)
+    check_choice("barrier_type", p["barrier_type"], ("I", "II", "III", "hexagonal", "rectangular", "diamond"))
+    positive("barrier_height_m", p["barrier_height_m"])
+    if p["barrier_height_m"] > p["channel_height_m"]:
+        from .validate import ParameterError
+        raise ParameterError(f"barrier_height_m={p['barrier_height_m']!r}: taller than the domain "
+                             f"(channel_height_m={p['channel_height_m']!r}); allowed range is "
+                             f"(0, {p['channel_height_m']:g}]")
+    channel = Channel(length_m=p["channel_length_m"], width_m=p["channel_width_m"],
+                      height_m=p["channel_height_m"], slope_deg=p["slope_deg"],
+                      block_length_m=p["block_length_m"], block_height_m=p["block_height_m"],
+                      barrier_x_m=p["barrier_x_m"])
+    packing = DebrisSpec(diameters_m=tuple(p["diameters_m"]), mass_fractions=tuple(p["mass_fractions"]),
+                         solid_fraction=p["solid_fraction"],
+                         block_m=(channel.block_length_m, channel.block_height_m, channel.width_m),
+                         seed=p["seed"])
+    wire = BondProperties(k_n_per_area_N_m3=p["bond_k_n_per_area_N_m3"],
+                          sigma_c_Pa=p["bond_strength_Pa"], tau_c_Pa=p["bond_strength_Pa"])
+    barrier = Barrier(barrier_type=p["barrier_type"], single_wire=wire,
+                      net_params=(("width_m", channel.width_m), ("height_m", p["barrier_height_m"]),
+                                  ("x0_m", channel.barrier_x_m)))
+    name = (f"debris_impact_{p['preset']}_theta{p['slope_deg']:g}_phi{p['solid_fraction']:g}"
+            f"_{p['barrier_type']}{p['tag']}")
+    return Scene.in_channel(
+        channel, name=name, barrier=barrier,
+        debris=Debris(packing=packing, max_impact_speed_m_s=p["max_impact_speed_m_s"]),
+        walls=Walls(),
+        outputs=Outputs(h5_path=f"{p['out_dir']}/{name}.h5", report_interval_s=p["report_interval_s"],
+                        snapshot_interval_s=p["snapshot_interval_s"]),
+        run=RunControl(end_time_s=p["end_time_s"], dt_s=p["dt_s"], dt_safety=p["dt_safety"]))
+
+
+def expected_cost_s(grains, nodes, steps, particle_steps_per_s=1.0e6):
+    """A rough wall-time estimate from PLATFORM_NOTES' measured throughput."""
+    return steps * (grains + nodes) / particle_steps_per_s
+
+
+def describe(built):
+    steps = math.ceil(built.scene.run.end_time_s / built.dt_s)
+    grains = len(built.debris.ids)
+    nodes = len(built.placed.body_ids)
+    return (f"{grains} grains, {nodes} barrier nodes, {len(built.placed.bond_body_ids)} bonds; "
+            f"dt = {built.dt_s:.3g} s (limit {built.dt_limit_s:.3g} s), {steps} steps, "
+            f"expected about {expected_cost_s(grains, nodes, steps) / 60:.0f} min")
