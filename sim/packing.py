@@ -67,14 +67,21 @@ METHOD_VERSION = "fire-inflated-1"
 DEFAULT_CACHE_DIR = "/var/cache/debrisflow/packings"
 CACHE_ENV = "DEBRISFLOW_PACKING_CACHE"
 
-# Highest solid fraction accepted by DebrisSpec. The 0.04/0.08 m 20/80 mixture quenched from
-# random positions jams near 0.62-0.64 in the default block; above PHI_MAX no packing of
-# this kind is attempted. A target below PHI_MAX that the minimiser cannot reach in a small
-# block (wall effect) raises ParameterError from make_packing.
-PHI_MAX = 0.62
+# Highest solid fraction accepted by DebrisSpec: the 0.04/0.08 m 20/80 mixture quenched from
+# random positions reached 0.63 in the default block (21 s) and not 0.64 (gave up after the
+# iteration budget, 174 s). Smaller blocks reach less (walls): see solid_fraction_range.
+PHI_MAX = 0.63
+# Wall-aware estimate of the reachable phi (estimated_max_solid_fraction) and the margin
+# added to it for the DebrisSpec check; between the estimate and estimate + margin the
+# minimiser may still give up (ParameterError from make_packing).
+PHI_BULK = 0.67
+WALL_COEF = 0.093
+REACH_MARGIN = 0.02
 # Radii are inflated by this relative amount during the minimisation (see the module doc).
 INFLATION = 2.0e-3
 MAX_SIZES = 8
+# FIRE time-step cap (unit mass, unit stiffness).
+DT_MAX = 0.2
 FRACTION_SUM_TOL = 1e-9
 
 
@@ -153,11 +160,28 @@ class DebrisSpec:
         return L * H * W
 
     def solid_fraction_range(self):
-        """(phi_min, PHI_MAX): phi_min is where every size gets a sphere by rounding."""
+        """(phi_min, phi_max) accepted for this spec.
+
+        phi_min: every size gets at least one sphere (real count >= 1 for each size).
+        phi_max: min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)."""
         V = self.block_volume_m3
-        lo = max(_sphere_volume(di) / (2.0 * wi * V)
+        lo = max(_sphere_volume(di) / (wi * V)
                  for di, wi in zip(self.diameters_m, self.mass_fractions))
-        return lo, PHI_MAX
+        return lo, min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)
+
+
+def estimated_max_solid_fraction(spec):
+    """Wall-aware estimate of the densest target the minimiser reaches in spec's block:
+    PHI_BULK - WALL_COEF * d_mean * S / V, with d_mean the mass-weighted mean diameter and
+    S / V the block's surface over its volume (the wall layer is looser than the bulk).
+
+    Fitted to the 0.04/0.08 m 20/80 mixture (seed 1): reached / not reached 0.63 / 0.64 in
+    the default block (S/V = 5.24 m^-1), 0.6041 / - in 0.6 x 0.525 x 0.6 m (10.5),
+    0.58 / 0.6041 in 0.5 x 0.45 x 0.5 m (12.4), 0.565 / 0.58 in 0.4 x 0.35 x 0.4 m (15.7)."""
+    L, H, W = spec.block_m
+    s_over_v = 2.0 * (1.0 / L + 1.0 / H + 1.0 / W)
+    d_mean = sum(d * w for d, w in zip(spec.diameters_m, spec.mass_fractions))
+    return PHI_BULK - WALL_COEF * d_mean * s_over_v
 
 
 @dataclass(frozen=True)
@@ -188,11 +212,13 @@ class Packing:
 def choose_counts(spec):
     """Sphere counts per size (tuple), see the module doc, step 1.
 
-    Every size but the smallest takes floor or ceil of its real count (n_k v_k within v_k of
-    w_k V_s); the smallest size then rounds the remaining volume to the nearest count, so the
-    total solid volume is within v_min / 2 of the target V_s = phi V_block. Among these
-    combinations the smallest worst mass-fraction error wins (ties: the smaller total-volume
-    error, then the first in order)."""
+    Every size but the smallest takes floor or ceil of its real count w_k V_s / v_k; the
+    smallest size then rounds the remaining volume to the nearest count. Only combinations
+    whose remaining volume is at least v_min / 2 are admissible (so the smallest size gets at
+    least one sphere and the total solid volume is within v_min / 2 of V_s = phi V_block);
+    the all-floor one always is (solid_fraction >= phi_min). Of the admissible ones the one
+    with the smallest worst mass-fraction error wins (ties: smaller total-volume error, then
+    the first in itertools.product order)."""
     d = np.asarray(spec.diameters_m)
     w = np.asarray(spec.mass_fractions)
     v = math.pi * d ** 3 / 6.0
@@ -204,14 +230,22 @@ def choose_counts(spec):
     for choice in itertools.product((0, 1), repeat=len(others)):
         n = np.zeros(len(d), dtype=np.int64)
         for k, c in zip(others, choice):
-            n[k] = max(1, int(math.floor(real[k])) + c)
+            n[k] = int(math.floor(real[k])) + c
+        if np.any(n[others] < 1):
+            continue
         rest = vs - float(np.dot(n, v))
-        n[ismall] = max(1, int(math.floor(rest / v[ismall] + 0.5)))
+        if rest < 0.5 * v[ismall]:
+            continue
+        n[ismall] = int(math.floor(rest / v[ismall] + 0.5))
         vol = float(np.dot(n, v))
         err = float(np.max(np.abs(n * v / vol - w)))
         key = (err, abs(vol - vs))
         if best is None or key < best[0]:
             best = (key, tuple(int(x) for x in n))
+    if best is None:        # excluded by DebrisSpec (solid_fraction >= phi_min)
+        raise ParameterError(f"solid_fraction={spec.solid_fraction!r}: too low to give every "
+                             f"size a sphere, allowed range is "
+                             f"[{spec.solid_fraction_range()[0]:g}, ...]")
     return best[1]
 
 
@@ -222,15 +256,15 @@ def phi_tolerance(spec):
 
 
 def mass_fraction_tolerance(spec, counts=None):
-    """Bound on |f_achieved_k - f_k| for every size k: sum_j v_j / V_solid_achieved.
+    """Bound on |f_achieved_k - f_k| for every size k: sum_j v_j / V_a (V_a the achieved solid
+    volume, v_j one sphere of size j).
 
-    Proof: for k not the smallest, |n_k v_k - w_k V_s| <= v_k (floor or ceil); the smallest
-    takes the rest to within v_min/2, so |n_s v_s - w_s V_s| <= sum_{j != s} v_j + v_min/2 -
-    sum_{j!=s} w_j... bounded by sum_j v_j. With |V_a - V_s| <= v_min/2,
-    |n_k v_k / V_a - w_k| <= (|n_k v_k - w_k V_s| + w_k |V_s - V_a|) / V_a
-                          <= sum_j v_j / V_a (using w_k <= 1 and the bounds above, two sizes
-    or more; one size gives 0). The chosen combination is never worse than the all-nearest
-    one, which satisfies this bound."""
+    Proof, for any admissible combination of choose_counts (so also for the chosen one): for
+    k other than the smallest size s, |n_k v_k - w_k V_s| < v_k (floor or ceil); the smallest
+    rounds the rest, so |V_a - V_s| <= v_s / 2 and
+    |n_s v_s - w_s V_s| <= v_s / 2 + sum_{k != s} v_k. Then for every k
+    |n_k v_k / V_a - w_k| <= (|n_k v_k - w_k V_s| + w_k |V_s - V_a|) / V_a <= sum_j v_j / V_a.
+    One size: 0."""
     if len(spec.diameters_m) == 1:
         return 0.0
     if counts is None:
@@ -268,7 +302,7 @@ def _relax(x, r, box, max_iter, log=None):
     skin = 0.3 * rmin
     box = np.asarray(box, dtype=float)
     # FIRE parameters (Bitzek et al. 2006), unit mass and unit stiffness.
-    dt_max, dt = 0.2, 0.05
+    dt_max, dt = DT_MAX, 0.05
     n_min, f_inc, f_dec, a_start, f_a = 5, 1.1, 0.5, 0.1, 0.99
     alpha, since_neg = a_start, 0
     v = np.zeros_like(x)
@@ -321,7 +355,7 @@ def _relax(x, r, box, max_iter, log=None):
         v += f * dt
         x = x + v * dt
         if log is not None and it % 500 == 0:
-            log(f"it {it} max_ov/rmin {float(np.max(ov, initial=0.0)) / rmin:.3e} dt {dt:.3g}")
+            log(f"it {it} true max_ov/rmin {float(np.max(sum_r - dist, initial=0.0)) / rmin:.3e} dt {dt:.3g}")
     raise _Unreachable(max_iter)
 
 
@@ -368,8 +402,8 @@ def _generate(spec, log=None):
             f"solid_fraction={spec.solid_fraction!r}: not reached without overlap in the block "
             f"{spec.block_m!r} m by the minimiser (gave up after {max_iterations(len(r))} "
             f"iterations); this block's reachable range is below the jamming density of the "
-            f"mixture against its walls: use a lower value within [{lo:g}, {PHI_MAX:g}] or a "
-            f"larger block") from None
+            f"mixture against its walls: use a lower value (estimated reachable range "
+            f"[{lo:g}, {estimated_max_solid_fraction(spec):.3f}]) or a larger block") from None
     pair, wall = check_packing(x, r, box)
     if pair > 0.0 or wall > 0.0:
         raise RuntimeError(f"packing check failed: pair overlap {pair}, wall {wall}")
