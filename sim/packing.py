@@ -31,12 +31,18 @@ Method ("fire-inflated", METHOD_VERSION)
    containment is checked; a failure raises RuntimeError (never seen).
 
 Overlap bound: ZERO. The returned spheres have |x_i - x_j| >= r_i + r_j for every pair and
-r_i <= x_i <= L - r_i on every axis (exact float comparisons); many pairs touch to within
-the inflation margin, i.e. gaps lie in [0, INFLATION (r_i + r_j)].
+r_i <= x_i <= L - r_i on every axis (exact float comparisons, checked after generation and
+after every cache load); in dense packings many pairs nearly touch (gaps of the order of
+INFLATION (r_i + r_j)). Loaded into YADE with E = 70 GPa Hertz-Mindlin and box walls, a
+0.8 x 0.7 x 0.8 m block at phi = 0.6041 (2,420 spheres) had no real contact and zero velocity
+after 200 steps.
 
-Cost (this machine, 2 shared cores): see the module's test file and the project report; the
-default block at phi = 0.6041 (about 8,200 spheres) takes tens of seconds, phi < 0.3 about
-a second.
+Cost (measured on this machine, 2 shared cores, seed 0, default block 1.2 x 1.05 x 1.2 m):
+phi = 0.0739: 1,003 spheres, 52 iterations, 0.03 s; phi = 0.4983: 6,748 spheres, 190
+iterations, 1-2 s; phi = 0.6041: 8,175 spheres, 742 iterations, 4-6 s; phi = 0.63: 21 s
+(6,216 iterations). An unreachable target costs the whole iteration budget
+(max_iterations: 20,000 + 2 N, about 3 minutes for the default block) before the
+ParameterError. Memory: a few pair arrays of ~10 N entries.
 
 YADE: this module does not import YADE and never touches the global scene ``O``; it may be
 called at any time, including while a simulation is set up. The caller puts the spheres into
