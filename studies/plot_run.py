@@ -31,6 +31,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 
 class Series:
@@ -281,6 +282,7 @@ def fig_max_bond_force(run, fig):
             ax.plot(tb, np.arange(1, len(tb) + 1), "x", ms=4, color="C3", label="break log")
         _time_axis(ax, s)
         ax.set_ylabel(s.label("broken_bonds", "broken bonds"))
+        ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
         ax.legend(fontsize=7)
         ax.set_title("Broken bonds", fontsize=10)
 
