@@ -11,6 +11,7 @@ Engine order (each addressed by its label, never by position):
   static_check                                   run.static_kinetic_energy_J > 0
 """
 import math
+import time
 import warnings
 from dataclasses import dataclass, field
 
@@ -44,6 +45,8 @@ class Built:
     wall_ids: dict = field(default_factory=dict)
     debris: object = None
     debris_radii_m: object = None
+    wall_before_resume_s: float = 0.0
+    started_wall: float = 0.0
     static_reached: bool = False
 
 
@@ -283,7 +286,7 @@ def build(scene, reporters=None):
                       NewtonIntegrator, PyRunner)
     import __main__
     O.reset()
-    built = Built(scene=scene)
+    built = Built(scene=scene, started_wall=time.time())
     built.interaction_loop = _interaction_loop(scene)
     bounds = [Bo1_Sphere_Aabb()] + ([Bo1_Wall_Aabb()] if scene.walls is not None else [])
     engines = [ForceResetter(label="force_resetter"),
@@ -330,6 +333,8 @@ def build(scene, reporters=None):
         built.static_check = StaticCheck(built, scene.run)
         engines.append(PyRunner(command="_debrisflow_built.static_check()",
                                 iterPeriod=scene.run.static_check_interval_steps, label="static_check"))
+    engines.append(PyRunner(command="_debrisflow_progress()", realPeriod=scene.outputs.progress_interval_wall_s,
+                            label="progress", dead=True))   # run() wakes it
     O.engines = engines
     # PyRunner commands run in __main__'s namespace: the handles are put there
     __main__._debrisflow_built = built

@@ -33,6 +33,16 @@ class H5Writer:
         self.flush_interval = flush_interval_wall_s
         self._last_flush = time.time()
 
+    @classmethod
+    def reopen(cls, path, flush_interval_wall_s=30.0):
+        """Open an existing run file to continue its series (a resumed run)."""
+        self = cls.__new__(cls)
+        self.path = path
+        self.file = h5py.File(path, "a")
+        self.flush_interval = flush_interval_wall_s
+        self._last_flush = time.time()
+        return self
+
     def append(self, group, name, values, units):
         """Append one row (a scalar or a fixed-length vector) to a series."""
         row = np.atleast_1d(np.asarray(values, dtype=float))

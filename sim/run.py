@@ -36,23 +36,32 @@ class Progress:
 
 def run(built, end_time_s=None, progress=True):
     """Advance ``O`` to ``end_time_s`` (the scene's by default), or until the static check
-    pauses it; report the final state and close the HDF5 file."""
-    from yade import O, PyRunner
+    pauses it, writing a checkpoint every ``run.checkpoint_interval_s`` between steps (never
+    inside one); report the final state and close the HDF5 file."""
+    from yade import O
     import __main__
+    from .checkpoint import save_checkpoint
     scene = built.scene
     end = scene.run.end_time_s if end_time_s is None else end_time_s
-    if progress:
-        __main__._debrisflow_progress = Progress(end, built.static_check)
-        O.engines = O.engines + [PyRunner(command="_debrisflow_progress()",
-                                          realPeriod=scene.outputs.progress_interval_wall_s,
-                                          label="progress")]
+    __main__._debrisflow_progress = Progress(end, built.static_check)
+    O.labeledEngine("progress").dead = not progress
     steps = max(0, int(math.ceil((end - O.time) / O.dt - 1e-9)))
     cap = max_steps()
     if cap is not None:
         steps = min(steps, cap)
+    chunk = steps
+    if scene.run.checkpoint_interval_s > 0:
+        chunk = max(1, int(round(scene.run.checkpoint_interval_s / O.dt)))
     t0 = time.time()
-    O.run(steps, True)
-    wall = time.time() - t0
+    done = 0
+    while done < steps and not built.static_reached:
+        n = min(chunk, steps - done)
+        iter0 = O.iter
+        O.run(n, True)
+        done += O.iter - iter0
+        if scene.run.checkpoint_interval_s > 0 and done < steps and not built.static_reached:
+            save_checkpoint(built)
+    wall = time.time() - t0 + built.wall_before_resume_s
     if built.dispatcher is not None:
         built.dispatcher.finish()
         if built.breakage is not None:

@@ -183,7 +183,8 @@ class RunControl:
     stiffness (Jacobi scaling, so one step suits all of them; the static answer does not
     depend on masses, and gravity keeps the true weights as permanent forces) and kinetic
     damping stops all motion at each kinetic-energy peak. ``local_damping`` is YADE's
-    NewtonIntegrator damping."""
+    NewtonIntegrator damping. ``checkpoint_interval_s`` > 0 saves the run (``sim.checkpoint``)
+    that often, next to its HDF5 file."""
     end_time_s: float = 1.0
     dt_s: float = 0.0
     dt_safety: float = 0.5
@@ -193,6 +194,7 @@ class RunControl:
     static_unbalanced_ratio: float = 0.0
     static_check_interval_steps: int = 200
     relaxation: str = "none"
+    checkpoint_interval_s: float = 0.0
 
     def __post_init__(self):
         positive("run.end_time_s", self.end_time_s)
@@ -203,6 +205,7 @@ class RunControl:
         non_negative("run.static_unbalanced_ratio", self.static_unbalanced_ratio)
         check_int("run.static_check_interval_steps", self.static_check_interval_steps, lo=1)
         check_choice("run.relaxation", self.relaxation, RELAXATION)
+        non_negative("run.checkpoint_interval_s", self.checkpoint_interval_s)
 
     @property
     def static(self):

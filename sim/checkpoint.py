@@ -1,0 +1,112 @@
+"""Checkpoint and resume: YADE's ``O.save`` for the scene (bodies, bonds, engines) and a
+pickle for the Python side (break log, intact bonds, passed mass, reporter schedule), both
+written between steps, each replaced atomically. A resumed run opens the HDF5 file again,
+drops what was written after the checkpoint, and continues the same series: no gap, no
+duplicate.
+
+    built = resume(scene)          # instead of build(scene), with the same scene
+    run(built)
+"""
+import os
+import pickle
+import time
+
+import numpy as np
+
+STATE_VERSION = 1
+
+
+def paths(scene):
+    base = os.path.splitext(scene.outputs.h5_path)[0]
+    return base + ".checkpoint.yade.bz2", base + ".checkpoint.pkl"
+
+
+def _python_state(built):
+    from yade import O
+    state = {"version": STATE_VERSION, "iter": O.iter, "time_s": O.time, "scene": built.scene.to_json(),
+             "wall_s": built.wall_before_resume_s + (time.time() - built.started_wall)}
+    if built.bond_reader is not None:
+        state["intact"] = built.bond_reader.intact.copy()
+    if built.breakage is not None:
+        b = built.breakage
+        state["breakage"] = {"rows": list(b.log.rows), "checks": b.checks, "bond_reads": b.bond_reads,
+                             "last_iter": b._last_iter, "last_u": b._last_u,
+                             "last_sigma": b._last_sigma, "last_tau": b._last_tau}
+    if built.debris is not None:
+        d = built.debris
+        state["debris"] = {"alive": d.alive.copy(), "passed_mass_kg": d.passed_mass_kg,
+                           "passed_count": dict(d.passed_count)}
+    if built.dispatcher is not None:
+        state["next_due_s"] = list(built.dispatcher.next_due_s)
+        state["snapshot_counts"] = [getattr(r, "count", None) for r in built.dispatcher.reporters]
+    return state
+
+
+def save_checkpoint(built):
+    """Write both files (temporary names, then rename), and flush the HDF5 file."""
+    from yade import O
+    scene_path, state_path = paths(built.scene)
+    if built.writer is not None:
+        built.writer.file.flush()
+    O.save(scene_path + ".tmp.bz2")
+    os.replace(scene_path + ".tmp.bz2", scene_path)
+    with open(state_path + ".tmp", "wb") as f:
+        pickle.dump(_python_state(built), f)
+    os.replace(state_path + ".tmp", state_path)
+
+
+def _truncate_h5(writer, time_s, dt_s):
+    """Remove every report and snapshot written after ``time_s``."""
+    f = writer.file
+    for group in list(f.get("series", {})):
+        g = f["series"][group]
+        keep = int(np.count_nonzero(g["time_s"][:, 0] <= time_s + 0.5 * dt_s))
+        for name in g:
+            g[name].resize(keep, axis=0)
+    for snap in list(f.get("snapshots", {})):
+        if f["snapshots"][snap]["grain_positions_m"].attrs["time_s"] > time_s + 0.5 * dt_s:
+            del f["snapshots"][snap]
+
+
+def resume(scene, reporters=None):
+    """Rebuild the Python handles for ``scene``, then load its checkpoint into ``O``."""
+    from yade import O
+    from .build import build
+    from .output import H5Writer
+    scene_path, state_path = paths(scene)
+    with open(state_path, "rb") as f:
+        state = pickle.load(f)
+    if state["version"] != STATE_VERSION or state["scene"] != scene.to_json():
+        raise ValueError(f"{state_path}: checkpoint of another scene or version; not resumed")
+    h5_path = scene.outputs.h5_path
+    os.replace(h5_path, h5_path + ".resume")          # build() would truncate the file
+    built = build(scene, reporters=reporters)
+    built.writer.close()
+    os.replace(h5_path + ".resume", h5_path)
+    O.load(scene_path)
+    import __main__
+    __main__._debrisflow_built = built
+    built.writer = H5Writer.reopen(h5_path, scene.outputs.flush_interval_wall_s)
+    built.dispatcher.writer = built.writer
+    _truncate_h5(built.writer, state["time_s"], O.dt)
+    built.wall_before_resume_s = state["wall_s"]
+    if built.bond_reader is not None:
+        reader = built.bond_reader
+        reader.intact = state["intact"]
+        reader.interactions = [O.interactions[int(a), int(b)] if ok else None
+                               for (a, b), ok in zip(built.placed.bond_body_ids, reader.intact)]
+    if built.breakage is not None:
+        b, s = built.breakage, state["breakage"]
+        b.log.rows = s["rows"]
+        b.checks, b.bond_reads = s["checks"], s["bond_reads"]
+        b._last_iter, b._last_u, b._last_sigma, b._last_tau = (s["last_iter"], s["last_u"],
+                                                               s["last_sigma"], s["last_tau"])
+    if built.debris is not None:
+        d, s = built.debris, state["debris"]
+        d.alive, d.passed_mass_kg, d.passed_count = s["alive"], s["passed_mass_kg"], s["passed_count"]
+    if built.dispatcher is not None:
+        built.dispatcher.next_due_s = state["next_due_s"]
+        for r, count in zip(built.dispatcher.reporters, state["snapshot_counts"]):
+            if count is not None:
+                r.count = count
+    return built
