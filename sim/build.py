@@ -21,6 +21,7 @@ from barrier_builders.breakage import BondBreakage, BondReader
 from barrier_builders.place import NODE_GROUP_MASK, node_material, place_net
 
 from . import reporters as rep
+from .bulk import BodyTable
 from .output import H5Writer
 from .timestep import bond_critical_dt
 from .validate import ParameterError
@@ -257,7 +258,7 @@ def _debris(scene, built):
         built.material_ids["wall"] = O.materials.append(scene.walls.material.yade_material("wall"))
         built.wall_ids = add_walls(scene.channel, scene.walls, built.material_ids["wall"])
     ids, masses = add_grains(scene.debris, built.material_ids["debris"])
-    built.debris = DebrisAccounting(scene.channel, ids, masses)
+    built.debris = DebrisAccounting(scene.channel, ids, masses, BodyTable())
     radii = np.array([O.bodies[int(i)].shape.radius for i in ids])
     built.debris_radii_m = radii
 

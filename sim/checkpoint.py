@@ -72,6 +72,7 @@ def resume(scene, reporters=None):
     """Rebuild the Python handles for ``scene``, then load its checkpoint into ``O``."""
     from yade import O
     from .build import build
+    from .bulk import BodyTable
     from .output import H5Writer
     scene_path, state_path = paths(scene)
     with open(state_path, "rb") as f:
@@ -104,6 +105,7 @@ def resume(scene, reporters=None):
     if built.debris is not None:
         d, s = built.debris, state["debris"]
         d.alive, d.passed_mass_kg, d.passed_count = s["alive"], s["passed_mass_kg"], s["passed_count"]
+        d.table = BodyTable()   # the loaded scene's bodies
     if built.dispatcher is not None:
         built.dispatcher.next_due_s = state["next_due_s"]
         for r, count in zip(built.dispatcher.reporters, state["snapshot_counts"]):

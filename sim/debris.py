@@ -51,8 +51,9 @@ class DebrisAccounting:
     """Removes grains that leave through F3 or F4 (PyRunner ``debris_removal``) and keeps
     the passed mass; ``split`` partitions the initial mass at any time."""
 
-    def __init__(self, channel, ids, masses):
+    def __init__(self, channel, ids, masses, table):
         self.channel = channel
+        self.table = table
         self.ids = np.asarray(ids)
         self.masses = np.asarray(masses)
         self.alive = np.ones(len(ids), bool)
@@ -61,9 +62,8 @@ class DebrisAccounting:
         self.passed_count = {"F3": 0, "F4": 0}
 
     def positions(self):
-        from yade import O
         idx = np.flatnonzero(self.alive)
-        return idx, np.array([tuple(O.bodies[int(self.ids[k])].state.pos) for k in idx]).reshape(-1, 3)
+        return idx, self.table.positions(self.ids[idx])
 
     def velocities(self):
         from yade import O
@@ -71,13 +71,11 @@ class DebrisAccounting:
         return idx, np.array([tuple(O.bodies[int(self.ids[k])].state.vel) for k in idx]).reshape(-1, 3)
 
     def __call__(self):
-        from yade import O
         idx, pos = self.positions()
         out_end = pos[:, 0] > self.channel.length_m
         out_top = pos[:, 1] > self.channel.height_m
         gone = idx[out_end | out_top]
-        for k in gone:
-            O.bodies.erase(int(self.ids[k]))
+        self.table.erase(self.ids[gone])
         self.alive[gone] = False
         self.passed_mass_kg += float(self.masses[gone].sum())
         self.passed_count["F3"] += int(np.count_nonzero(out_end))

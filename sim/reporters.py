@@ -34,6 +34,8 @@ class State:
     def _read_node_positions_m(self):
         from yade import O
         ids = self._built.placed.body_ids
+        if self._built.debris is not None:
+            return self._built.debris.table.positions(ids)
         return np.array([tuple(O.bodies[int(i)].state.pos) for i in ids])
 
     def _read_node_displacements_m(self):
