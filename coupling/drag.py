@@ -1,0 +1,162 @@
+"""Drag laws in implicit-coefficient form (SPEC "Fluid-particle forces").
+
+Every law is a pure, vectorised function beta(eps_p, re_p, mu_f_Pa_s, d_m) -> beta [kg/m3/s],
+so that the drag on one particle is
+
+    F_d = V_p * beta / eps_p * (U_f - U_p)                           (SPEC Eq. 9, V_p corrected)
+
+with eps_p the solid fraction, eps_f = 1 - eps_p, and the particle Reynolds number of the SPEC
+
+    Re_p = eps_f * rho_f * d * |U_f - U_p| / mu_f                    (superficial slip velocity).
+
+Laws written as a per-particle force F = f * (U_f - U_p) convert with beta = eps_p * f / V_p.
+For a drag coefficient law, F = 1/2 Cd rho_f (pi d^2/4) eps_f^2 |dU| dU * eps_f^-chi, and
+rho_f |dU| = Re_p mu_f / (eps_f d) gives f = (pi/8) (Cd Re_p) mu_f d eps_f^(1-chi), hence
+
+    beta = (3/4) * (Cd Re_p) * mu_f * eps_p * eps_f^(1 - chi) / d^2.                (*)
+
+Cd Re_p is finite at Re_p = 0 for every law here, so (*) has no 0/0 in the creeping limit.
+Every law tends to beta ~ eps_p as eps_p -> 0, so beta/eps_p has a finite dilute limit:
+EPS_P_FLOOR is the smallest eps_p at which the exchange evaluates a law.
+"""
+import math
+
+import numpy as np
+
+from sim.validate import check_range, positive
+
+from .registry import Registry
+
+DRAG_LAWS = Registry("drag law")
+DEFAULT_DRAG = "koch_hill"
+# beta/eps_p is evaluated at eps_p >= this (Koch-Hill's sqrt(eps_p) term: relative 2e-7)
+EPS_P_FLOOR = 1e-14
+
+
+def reynolds_number(eps_f, rho_f_kg_m3, d_m, slip_m_s, mu_f_Pa_s):
+    """Re_p = eps_f rho_f d |U_f - U_p| / mu_f (SPEC); slip_m_s is |U_f - U_p|."""
+    return (np.asarray(eps_f, float) * rho_f_kg_m3 * d_m * np.asarray(slip_m_s, float)
+            / mu_f_Pa_s)
+
+
+def _arrays(eps_p, re_p):
+    e = np.asarray(eps_p, float)
+    r = np.asarray(re_p, float)
+    return e, r, 1.0 - e
+
+
+def koch_hill_f0(eps_p):
+    """Koch & Hill (2001) F0: dilute fit for eps_p < 0.4, 10 eps_p / eps_f^3 from 0.4 (SPEC Eq. 12)."""
+    e = np.asarray(eps_p, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e_ln_e = np.where(e > 0, e * np.log(np.where(e > 0, e, 1.0)), 0.0)
+        low = ((1 + 3 * np.sqrt(e / 2) + (135 / 64) * e_ln_e + 16.14 * e)
+               / (1 + 0.681 * e - 8.48 * e ** 2 + 8.16 * e ** 3))
+        high = 10 * e / (1 - e) ** 3
+    return np.where(e < 0.4, low, high)
+
+
+def koch_hill_f3(eps_p):
+    """Koch & Hill (2001) F3 = 0.0673 + 0.212 eps_p + 0.0232 / eps_f^5 (SPEC's eps_f^5 correction)."""
+    e = np.asarray(eps_p, float)
+    return 0.0673 + 0.212 * e + 0.0232 / (1 - e) ** 5
+
+
+@DRAG_LAWS.register("koch_hill")
+def koch_hill(eps_p, re_p, mu_f_Pa_s, d_m):
+    """beta = 18 mu eps_f^2 eps_p / d^2 (F0 + F3 Re_p / 2), Koch & Hill, J. Fluid Mech. 448 (2001)."""
+    e, r, ef = _arrays(eps_p, re_p)
+    return 18 * mu_f_Pa_s * ef ** 2 * e / d_m ** 2 * (koch_hill_f0(e) + 0.5 * koch_hill_f3(e) * r)
+
+
+def di_felice_chi(re_p):
+    """Di Felice's exponent chi = 3.7 - 0.65 exp(-(1.5 - log10 Re_p)^2 / 2); 3.7 as Re_p -> 0."""
+    r = np.asarray(re_p, float)
+    with np.errstate(divide="ignore"):
+        lg = np.log10(np.where(r > 0, r, 1.0))
+    return np.where(r > 0, 3.7 - 0.65 * np.exp(-(1.5 - lg) ** 2 / 2), 3.7)
+
+
+@DRAG_LAWS.register("di_felice")
+def di_felice(eps_p, re_p, mu_f_Pa_s, d_m):
+    """beta = 3/4 (0.63 sqrt(Re_p) + 4.8)^2 mu eps_p eps_f^(1-chi) / d^2, Di Felice, Int. J. Multiphase Flow 20 (1994), Cd = (0.63 + 4.8/sqrt(Re_p))^2 in (*)."""
+    e, r, ef = _arrays(eps_p, re_p)
+    cd_re = (0.63 * np.sqrt(r) + 4.8) ** 2          # Cd Re_p
+    return 0.75 * cd_re * mu_f_Pa_s * e * ef ** (1 - di_felice_chi(r)) / d_m ** 2
+
+
+SN_CHI = 3.7        # voidage exponent of schiller_naumann (Wen & Yu's, constant chi in (*))
+
+
+def schiller_naumann_cd_re(re_p):
+    """Cd Re_p for Schiller & Naumann: 24 (1 + 0.15 Re^0.687) below Re = 1000, 0.44 Re above."""
+    r = np.asarray(re_p, float)
+    return np.where(r < 1000, 24 * (1 + 0.15 * r ** 0.687), 0.44 * r)
+
+
+@DRAG_LAWS.register("schiller_naumann")
+def schiller_naumann(eps_p, re_p, mu_f_Pa_s, d_m):
+    """beta = 3/4 Cd Re_p mu eps_p eps_f^(1-3.7) / d^2, Cd of Schiller & Naumann (1933) at Re_p, voidage eps_f^-3.7 of Wen & Yu (1966), in (*)."""
+    e, r, ef = _arrays(eps_p, re_p)
+    return 0.75 * schiller_naumann_cd_re(r) * mu_f_Pa_s * e * ef ** (1 - SN_CHI) / d_m ** 2
+
+
+@DRAG_LAWS.register("none")
+def no_drag(eps_p, re_p, mu_f_Pa_s, d_m):
+    """beta = 0: no drag."""
+    e, r, _ = _arrays(eps_p, re_p)
+    return np.zeros(np.broadcast(e, r).shape)
+
+
+def drag_law(name):
+    """The beta function registered as name (ParameterError listing the valid ones otherwise)."""
+    return DRAG_LAWS.get(name)
+
+
+def particle_drag_coefficient(law, eps_p, slip_m_s, d_m, rho_f_kg_m3, mu_f_Pa_s):
+    """(c [N s/m], beta [kg/m3/s], Re_p) with F_d = c (U_f - U_p), c = V_p beta / eps_p, for
+    particles of diameter d_m, slip speed |U_f - U_p| slip_m_s, eps_p floored at EPS_P_FLOOR."""
+    fn = drag_law(law) if isinstance(law, str) else law
+    e = np.maximum(np.asarray(eps_p, float), EPS_P_FLOOR)
+    d = np.asarray(d_m, float)
+    re = reynolds_number(1 - e, rho_f_kg_m3, d, slip_m_s, mu_f_Pa_s)
+    beta = fn(e, re, mu_f_Pa_s, d)
+    return math.pi / 6 * d ** 3 * beta / e, beta, re
+
+
+def drag_per_particle(law, eps_p, u_f_m_s, u_p_m_s, d_m, rho_f_kg_m3, mu_f_Pa_s):
+    """F_d [N] (N, 3) = V_p beta / eps_p (U_f - U_p) of particles of diameter d_m."""
+    du = np.asarray(u_f_m_s, float) - np.asarray(u_p_m_s, float)
+    c, _, _ = particle_drag_coefficient(law, eps_p, np.linalg.norm(du, axis=-1), d_m,
+                                        rho_f_kg_m3, mu_f_Pa_s)
+    return c[..., None] * du
+
+
+def stokes_relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s):
+    """tau_p = rho_p d^2 / (18 mu_f): Stokes' relaxation time of a single sphere."""
+    return np.asarray(rho_p_kg_m3, float) * np.asarray(d_m, float) ** 2 / (18 * mu_f_Pa_s)
+
+
+def relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, law=DEFAULT_DRAG, eps_p=0.0, re_p=0.0):
+    """tau_p = m_p eps_p / (V_p beta) = rho_p eps_p / beta of the law at (eps_p, Re_p).
+
+    With beta -> 18 mu eps_p / d^2 (Stokes) this is rho_p d^2 / (18 mu_f); inf for law none."""
+    fn = drag_law(law) if isinstance(law, str) else law
+    e = np.maximum(np.asarray(eps_p, float), EPS_P_FLOOR)
+    beta = fn(e, re_p, mu_f_Pa_s, np.asarray(d_m, float))
+    with np.errstate(divide="ignore"):
+        return np.where(beta > 0, np.asarray(rho_p_kg_m3, float) * e / np.where(beta > 0, beta, 1.0),
+                        np.inf)
+
+
+def coupling_interval_ok(dt_coupling_s, tau_p_s):
+    """None if dt_coupling_s <= min tau_p, else a warning string (explicit drag over one
+    coupling interval longer than the relaxation time is inaccurate, and unstable at ~2 tau_p)."""
+    positive("coupling.dt_coupling_s", dt_coupling_s)
+    tau = float(np.min(np.asarray(tau_p_s, float)))
+    check_range("coupling.tau_p_s", tau, 0.0, lo_open=True, allow_inf=True)
+    if dt_coupling_s <= tau:
+        return None
+    return (f"coupling interval dt_coupling_s={dt_coupling_s:g} exceeds the shortest particle "
+            f"relaxation time tau_p={tau:g} s (ratio {dt_coupling_s / tau:.3g}): the explicit drag "
+            f"is inaccurate, and unstable above about 2 tau_p; shorten the coupling interval")
