@@ -40,24 +40,27 @@ class BondReader:
 
     def read(self):
         """(indices, F_n, |F_s|, |M_twist|, |M_bend|) of the intact bonds; F_n < 0 in tension."""
-        idx = np.flatnonzero(self.intact)
-        inter = self.interactions
-        if self.placed.law == "wire":   # WirePhys carries no moments
-            rows = [(i.phys.normalForce.dot(i.geom.normal), i.phys.shearForce.norm(), 0.0, 0.0)
-                    for i in (inter[k] for k in idx)]
-        else:
-            rows = [(i.phys.normalForce.dot(i.geom.normal), i.phys.shearForce.norm(),
-                     i.phys.moment_twist.norm(), i.phys.moment_bending.norm()) for i in (inter[k] for k in idx)]
-        a = np.array(rows, dtype=float).reshape(-1, 4)
-        return idx, a[:, 0], a[:, 1], a[:, 2], a[:, 3]
+        idx, f_n, f_s, _, m_t, m_b = self.read_all()
+        return idx, f_n, np.linalg.norm(f_s, axis=1), m_t, m_b
 
-    def force_vectors(self):
-        """(indices, total force vector on body 2 of each intact bond) in N."""
+    def read_all(self):
+        """One pass over the intact bonds: (indices, F_n [N], shear force vectors (k, 3) [N],
+        normal force vectors (k, 3) [N], |M_twist|, |M_bend| [N m]); the force on body 2 is
+        the normal plus the shear vector."""
         idx = np.flatnonzero(self.intact)
         inter = self.interactions
-        f = np.array([tuple(i.phys.normalForce + i.phys.shearForce) for i in (inter[k] for k in idx)],
-                     dtype=float).reshape(-1, 3)
-        return idx, f
+        moments = self.placed.law != "wire"     # WirePhys carries no moments
+        rows = []
+        for k in idx:                           # index Vector3s: unpacking them is 10x slower
+            i = inter[k]
+            p, n = i.phys, i.geom.normal
+            fn, fs = p.normalForce, p.shearForce
+            rows.append((fn[0], fn[1], fn[2], fs[0], fs[1], fs[2], n[0], n[1], n[2],
+                         p.moment_twist.norm() if moments else 0.0,
+                         p.moment_bending.norm() if moments else 0.0))
+        a = np.array(rows, dtype=float).reshape(-1, 11)
+        f_n = np.einsum("ij,ij->i", a[:, 0:3], a[:, 6:9])
+        return idx, f_n, a[:, 3:6], a[:, 0:3], a[:, 9], a[:, 10]
 
 
 @dataclass

@@ -47,7 +47,7 @@ def save_checkpoint(built):
     from yade import O
     scene_path, state_path = paths(built.scene)
     if built.writer is not None:
-        built.writer.file.flush()
+        built.writer.flush()
     O.save(scene_path + ".tmp.bz2")
     os.replace(scene_path + ".tmp.bz2", scene_path)
     with open(state_path + ".tmp", "wb") as f:

@@ -68,7 +68,12 @@ class DebrisAccounting:
     def velocities(self):
         from yade import O
         idx = np.flatnonzero(self.alive)
-        return idx, np.array([tuple(O.bodies[int(self.ids[k])].state.vel) for k in idx]).reshape(-1, 3)
+        bodies = O.bodies
+        rows = []
+        for k in idx:                       # index the Vector3: tuple() of it is 3x slower
+            v = bodies[int(self.ids[k])].state.vel
+            rows.append((v[0], v[1], v[2]))
+        return idx, np.array(rows, dtype=float).reshape(-1, 3)
 
     def __call__(self):
         idx, pos = self.positions()

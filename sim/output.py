@@ -2,8 +2,9 @@
 
 Series are extendable datasets under ``/series/<reporter>/<name>`` with a ``units``
 attribute; snapshots under ``/snapshots/<index>/``; tables such as the break log under
-``/tables``. The file is flushed on a wall-clock schedule, so a killed run loses at most the
-reports since the last flush.
+``/tables``. Series rows are buffered and written, with an HDF5 flush, on a wall-clock
+schedule (``flush_interval_wall_s``) and at checkpoints and the end, so a killed run loses at
+most the reports of the last flush interval.
 """
 import platform
 import time
@@ -32,6 +33,7 @@ class H5Writer:
             self.file.attrs[f"version_{key}"] = value
         self.flush_interval = flush_interval_wall_s
         self._last_flush = time.time()
+        self._pending = {}
 
     @classmethod
     def reopen(cls, path, flush_interval_wall_s=30.0):
@@ -41,21 +43,33 @@ class H5Writer:
         self.file = h5py.File(path, "a")
         self.flush_interval = flush_interval_wall_s
         self._last_flush = time.time()
+        self._pending = {}
         return self
 
     def append(self, group, name, values, units):
         """Append one row (a scalar or a fixed-length vector) to a series."""
         row = np.atleast_1d(np.asarray(values, dtype=float))
         path = f"series/{group}/{name}"
-        if path not in self.file:
-            ds = self.file.create_dataset(path, shape=(0,) + row.shape, maxshape=(None,) + row.shape,
-                                          dtype="f8", chunks=(256,) + row.shape)
-            ds.attrs["units"] = units
-        ds = self.file[path]
-        n = ds.shape[0]
-        ds.resize(n + 1, axis=0)
-        ds[n] = row
+        if path not in self._pending:
+            if path not in self.file:
+                ds = self.file.create_dataset(path, shape=(0,) + row.shape, maxshape=(None,) + row.shape,
+                                              dtype="f8", chunks=(256,) + row.shape)
+                ds.attrs["units"] = units
+            self._pending[path] = []
+        self._pending[path].append(row)
         self.maybe_flush()
+
+    def flush(self):
+        """Write the buffered rows and flush the file."""
+        for path, rows in self._pending.items():
+            if rows:
+                ds = self.file[path]
+                n = ds.shape[0]
+                ds.resize(n + len(rows), axis=0)
+                ds[n:] = np.array(rows)
+                rows.clear()
+        self.file.flush()
+        self._last_flush = time.time()
 
     def write_array(self, path, array, units, **attrs):
         if path in self.file:
@@ -71,10 +85,9 @@ class H5Writer:
 
     def maybe_flush(self):
         if time.time() - self._last_flush >= self.flush_interval:
-            self.file.flush()
-            self._last_flush = time.time()
+            self.flush()
 
     def close(self):
         if self.file.id.valid:
-            self.file.flush()
+            self.flush()
             self.file.close()

@@ -45,9 +45,8 @@ class State:
         """(bond indices, F_n [N, <0 tension], force vectors [N]) of intact bonds."""
         reader = self._built.bond_reader
         reader.refresh_intact()
-        idx, f_n, _, _, _ = reader.read()
-        _, vec = reader.force_vectors()
-        return idx, f_n, vec
+        idx, f_n, shear, normal, _, _ = reader.read_all()
+        return idx, f_n, shear + normal
 
     def _read_debris_positions(self):
         return self._built.debris.positions()
@@ -64,8 +63,11 @@ class State:
             for i in O.bodies[int(nid)].intrs():
                 if not i.isReal or type(i.phys).__name__ != "MindlinPhys":
                     continue
-                f = np.array(tuple(i.phys.normalForce + i.phys.shearForce))
-                out[k] += f if i.id2 == nid else -f
+                f = i.phys.normalForce + i.phys.shearForce
+                sign = 1.0 if i.id2 == nid else -1.0
+                out[k, 0] += sign * f[0]
+                out[k, 1] += sign * f[1]
+                out[k, 2] += sign * f[2]
         return out
 
     def _read_anchor_reaction_N(self):

@@ -56,7 +56,7 @@ class Barrier:
     cable: BondProperties = None
     bond_law: str = "parallel_bond"
     node: NodeMaterial = NodeMaterial()
-    breakage_max_interval_steps: int = 50
+    breakage_max_interval_steps: int = 100
     breakage_margin: float = 0.5
     wire_strain_stress: tuple = ()
     wire_diameter_m: float = 0.0
@@ -129,7 +129,7 @@ class Debris:
     packing: object = None
     spheres: tuple = ()
     material: ContactMaterial = DEBRIS
-    removal_interval_steps: int = 20
+    removal_interval_steps: int = 50
     max_impact_speed_m_s: float = 10.0
 
     def __post_init__(self):
