@@ -1,0 +1,332 @@
+"""Coupling physics (coupling/): drag laws, porosity, buoyancy, cell mapping, exchange.
+Pure numpy, no solver, no YADE."""
+import math
+
+import numpy as np
+import pytest
+
+from coupling import (BUOYANCY_MODELS, DRAG_LAWS, POROSITY_METHODS, BoxMesh, MappingError,
+                      compute_exchange, coupling_interval_ok, drag_law, fluid_fraction,
+                      particle_volumes_m3, relaxation_time_s, stokes_relaxation_time_s,
+                      unit_ball_samples)
+from coupling.drag import di_felice_chi, koch_hill_f0
+from fluid import FluidSpec, write_channel_case
+from sim.geometry import Channel
+from sim.validate import ParameterError
+
+MU, RHO, D = 1e-3, 1000.0, 0.04
+N_S = 512
+FACE_TOL = 1 / (2 * N_S) + 1e-12        # one axis-aligned cut: exact by construction
+CORNER_TOL = 0.015                       # two or three cuts (measured 0.008 / 0.011)
+
+
+def stokes_ratio(law, eps_p, re):
+    """V_p beta / eps_p over 3 pi mu d: the law's drag relative to Stokes'."""
+    beta = drag_law(law)(eps_p, re, MU, D)
+    return (math.pi / 6 * D ** 3) * beta / eps_p / (3 * math.pi * MU * D)
+
+
+# ------------------------------------------------------------------------------------ drag
+def test_dilute_limit_is_stokes():
+    # Koch-Hill: error ~ 3 sqrt(eps_p/2) + F3(0)/2 Re = O(eps_p^1/2) + O(Re)
+    # Schiller-Naumann (eps_f^-3.7 voidage): error ~ 2.7 eps_p + 0.15 Re^0.687
+    prev = {"koch_hill": np.inf, "schiller_naumann": np.inf}
+    for x in (1e-3, 1e-5, 1e-7, 1e-9):
+        kh = abs(stokes_ratio("koch_hill", x, x) - 1)
+        sn = abs(stokes_ratio("schiller_naumann", x, x) - 1)
+        assert kh <= 1.2 * (3 * math.sqrt(x / 2) + 0.0453 * x) and kh < prev["koch_hill"]
+        assert sn <= 1.2 * (2.7 * x + 0.15 * x ** 0.687) and sn < prev["schiller_naumann"]
+        prev = {"koch_hill": kh, "schiller_naumann": sn}
+    assert prev["koch_hill"] < 1e-4 and prev["schiller_naumann"] < 1e-6
+    # Di Felice's Cd = (0.63 + 4.8/sqrt(Re))^2 has Cd Re -> 23.04, not 24: 0.96 x Stokes
+    assert stokes_ratio("di_felice", 1e-9, 1e-12) == pytest.approx(23.04 / 24, rel=1e-5)
+
+
+def test_koch_hill_f0_switch_at_0_4():
+    e = 0.4
+    low = ((1 + 3 * math.sqrt(e / 2) + 135 / 64 * e * math.log(e) + 16.14 * e)
+           / (1 + 0.681 * e - 8.48 * e ** 2 + 8.16 * e ** 3))
+    high = 10 * e / (1 - e) ** 3
+    assert koch_hill_f0(np.nextafter(0.4, 0)) == pytest.approx(low, rel=1e-12)
+    assert koch_hill_f0(0.4) == pytest.approx(high, rel=1e-15)
+    jump = (high - low) / high               # the published fit is not continuous: +1.03 %
+    assert 0.0100 < jump < 0.0106
+    for x in (np.nextafter(0.4, 0), 0.4):
+        b = drag_law("koch_hill")(x, 10.0, MU, D)
+        assert np.isfinite(b) and b > 0
+
+
+def test_drag_positive_finite_and_none_zero():
+    eps = np.linspace(1e-6, 0.7, 141)[:, None]
+    re = np.concatenate([[0.0], np.logspace(-6, 4, 60)])[None, :]
+    for law in ("koch_hill", "di_felice", "schiller_naumann"):
+        b = drag_law(law)(eps, re, MU, D)
+        assert b.shape == (141, 61) and np.all(np.isfinite(b)) and np.all(b > 0), law
+    assert np.all(drag_law("none")(eps, re, MU, D) == 0)
+    assert DRAG_LAWS.names() == ["di_felice", "koch_hill", "none", "schiller_naumann"]
+
+
+def test_beta_form_matches_per_particle_force():
+    """Di Felice and Schiller-Naumann in beta form give F = 1/2 Cd rho A eps_f^(2-chi) |dU| dU."""
+    for eps_p in (0.05, 0.3, 0.6):
+        eps_f = 1 - eps_p
+        for du in (1e-4, 0.01, 0.5, 3.0):
+            re = eps_f * RHO * D * du / MU
+            area = math.pi * D ** 2 / 4
+            f_df = (0.5 * (0.63 + 4.8 / math.sqrt(re)) ** 2 * RHO * area * eps_f ** 2 * du ** 2
+                    * eps_f ** -float(di_felice_chi(re)))
+            cd = 24 / re * (1 + 0.15 * re ** 0.687) if re < 1000 else 0.44
+            f_sn = 0.5 * cd * RHO * area * eps_f ** 2 * du ** 2 * eps_f ** -3.7
+            vp = math.pi / 6 * D ** 3
+            for law, f in (("di_felice", f_df), ("schiller_naumann", f_sn)):
+                got = vp * drag_law(law)(eps_p, re, MU, D) / eps_p * du
+                assert got == pytest.approx(f, rel=1e-12), (law, eps_p, du)
+
+
+def test_relaxation_time_and_coupling_interval():
+    rho_p = 2500.0
+    tau0 = stokes_relaxation_time_s(rho_p, D, MU)
+    assert tau0 == pytest.approx(rho_p * D ** 2 / (18 * MU))
+    assert relaxation_time_s(rho_p, D, MU, "koch_hill", 1e-12, 0.0) == pytest.approx(tau0, rel=1e-5)
+    dense = relaxation_time_s(rho_p, D, MU, "koch_hill", 0.6, 100.0)
+    assert 0 < dense < tau0                  # more drag, faster relaxation
+    assert relaxation_time_s(rho_p, D, MU, "none", 0.3, 1.0) == np.inf
+    assert coupling_interval_ok(0.5 * dense, [dense, tau0]) is None
+    msg = coupling_interval_ok(2 * dense, [dense, tau0])
+    assert isinstance(msg, str) and "relaxation time" in msg and f"{dense:g}" in msg
+
+
+# ------------------------------------------------------------------------------- porosity
+def cap_fraction(h):
+    """Volume fraction of the unit ball beyond the plane at signed distance h from its centre."""
+    a = 1 - h
+    return a * a * (3 - a) / 4
+
+
+def ball_orthant_fraction(a, b, c, n=1500):
+    """Fraction of the unit ball with x > a, y > b, z > c (z exact, midpoint rule in x, y)."""
+    x = (np.arange(n) + 0.5) / n * 2 - 1
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    zt = np.sqrt(np.clip(1 - X ** 2 - Y ** 2, 0, None))
+    zl = np.clip(zt - np.maximum(c, -zt), 0, None)
+    return float((zl * ((X > a) & (Y > b))).sum() * (2 / n) ** 2 / (4 * math.pi / 3))
+
+
+def random_particles(rng, n, lo=-0.05, hi=1.05, rmax=0.12):
+    return rng.uniform(lo, hi, (n, 3)), rng.uniform(0.005, rmax, n)
+
+
+@pytest.mark.parametrize("method", ["centre", "divided"])
+def test_volume_conserved_and_outside_counted(method):
+    mesh = BoxMesh((1.0, 0.8, 0.6), (5, 4, 3))
+    p, r = random_particles(np.random.default_rng(1), 400)
+    res = fluid_fraction(mesh, p, r, method, eps_f_min=0.05)
+    inside = mesh.inside(p)
+    assert res.n_outside == int((~inside).sum()) > 0
+    vol = particle_volumes_m3(r[inside]).sum()
+    assert ((1 - res.eps_f_unclamped) * mesh.volumes()).sum() == pytest.approx(vol, rel=1e-12)
+    assert np.all((res.eps_f >= 0.05) & (res.eps_f <= 1))
+    assert res.n_clamped == int((res.eps_f_unclamped < 0.05).sum())
+    # outside particles deposit nothing: dropping them changes nothing
+    res2 = fluid_fraction(mesh, p[inside], r[inside], method)
+    assert np.allclose(res2.eps_f_unclamped, res.eps_f_unclamped, rtol=0, atol=1e-14)
+    assert res2.n_outside == 0
+
+
+def test_samples_equal_weight_and_marginals():
+    s = unit_ball_samples(N_S)
+    assert s.shape == (N_S, 3)
+    assert np.abs(s.mean(axis=0)).max() < 1e-12
+    assert (s ** 2).sum(axis=1).mean() == pytest.approx(3 / 5, abs=2e-3)   # <r^2> of the ball
+    assert np.sqrt((s ** 2).sum(axis=1)).max() < 1.02
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_sphere_straddling_a_face(axis):
+    n = [1, 1, 1]
+    n[axis] = 2
+    mesh = BoxMesh((1.0, 1.0, 1.0), n)
+    r = 0.2
+    for h in np.linspace(-0.95, 0.95, 39):           # centre at h r below the face at 0.5
+        p = np.full(3, 0.5)
+        p[axis] = 0.5 - h * r
+        res = fluid_fraction(mesh, p[None], [r], "divided", n_samples=N_S)
+        frac_hi = res.solid_volume_m3[1] / particle_volumes_m3(r)
+        assert abs(frac_hi - cap_fraction(h)) <= FACE_TOL, h
+        # centre method: all on the centre's side
+        c = fluid_fraction(mesh, p[None], [r], "centre")
+        assert c.solid_volume_m3[0 if h > 0 else 1] == pytest.approx(particle_volumes_m3(r))
+
+
+@pytest.mark.parametrize("offset", [(0.0, 0.0, 0.0), (0.3, -0.2, 0.1), (-0.5, 0.4, -0.6)])
+def test_sphere_at_a_corner(offset):
+    mesh = BoxMesh((1.0, 1.0, 1.0), (2, 2, 2))
+    r = 0.25
+    p = 0.5 - r * np.array(offset)               # the corner is at offset r from the centre
+    res = fluid_fraction(mesh, p[None], [r], "divided", n_samples=N_S)
+    frac = res.solid_volume_m3 / particle_volumes_m3(r)
+    assert frac.sum() == pytest.approx(1.0, rel=1e-12)
+    for cell in range(8):
+        i, j, k = cell & 1, (cell >> 1) & 1, cell >> 2
+        # cell (1,1,1) is x > corner: in ball units, x' > offset; cell 0: -x' > -offset
+        sgn = np.array([1 if q else -1 for q in (i, j, k)])
+        exact = ball_orthant_fraction(*(sgn * np.array(offset)))
+        assert abs(frac[cell] - exact) <= CORNER_TOL, (cell, frac[cell], exact)
+
+
+def test_particle_larger_than_a_cell():
+    mesh = BoxMesh((1.0, 1.0, 1.0), (10, 10, 10))
+    p, r = np.array([[0.52, 0.47, 0.5]]), 0.33
+    vp = particle_volumes_m3(r)
+    res = fluid_fraction(mesh, p, [r], "divided", eps_f_min=0.01)
+    frac = (res.solid_volume_m3 / vp).reshape(10, 10, 10)          # [k, j, i]
+    assert frac.sum() == pytest.approx(1.0, rel=1e-12)
+    assert np.count_nonzero(frac) > 100                             # ~ 150 cells covered
+    # each slab of cells is bounded by two faces: its share is within 2 x 1/(2n)
+    for axis, sum_axes in ((0, (0, 1)), (1, (0, 2)), (2, (1, 2))):
+        slab = frac.sum(axis=sum_axes)
+        for m in range(10):
+            h_lo = (p[0, axis] - 0.1 * m) / r          # signed distances of the slab faces
+            h_hi = (p[0, axis] - 0.1 * (m + 1)) / r
+            exact = cap_fraction(np.clip(-h_lo, -1, 1)) - cap_fraction(np.clip(-h_hi, -1, 1))
+            assert abs(slab[m] - exact) <= 2 * FACE_TOL, (axis, m)
+    # centre: the whole sphere (0.15 m3) in one 1e-3 m3 cell: clamped, and counted
+    c = fluid_fraction(mesh, p, [r], "centre", eps_f_min=0.05)
+    assert c.n_clamped == 1 and c.eps_f.min() == 0.05
+    assert c.eps_f_unclamped.min() == pytest.approx(1 - vp / 1e-3)
+
+
+def test_clamping_counted_and_none():
+    mesh = BoxMesh((1.0, 1.0, 1.0), (4, 4, 4))
+    rng = np.random.default_rng(3)
+    p = np.vstack([rng.uniform(0.0, 0.25, (60, 3)), rng.uniform(0.5, 0.75, (5, 3))])
+    r = np.full(65, 0.03)
+    res = fluid_fraction(mesh, p, r, "centre", eps_f_min=0.6)
+    assert res.eps_f_unclamped[0] < 0.6 and res.n_clamped == 1 and res.eps_f[0] == 0.6
+    none = fluid_fraction(mesh, p, r, "none")
+    assert np.all(none.eps_f == 1) and none.n_clamped == 0
+    with pytest.raises(ParameterError, match=r"fluid.eps_f_min=0.*range"):
+        fluid_fraction(mesh, p, r, "centre", eps_f_min=0)
+
+
+# -------------------------------------------------------------------------------- mapping
+def test_mapping_matches_channel_case(tmp_path):
+    case = write_channel_case(tmp_path / "ch", Channel(), FluidSpec(cell_size_m=0.3),
+                              run_blockmesh=False)
+    mesh = BoxMesh.from_case(case)
+    assert mesh.n_cells_xyz == (30, 7, 4) and mesh.n_cells == case.n_cells
+    assert mesh.verify_cells(case.cell_centres(), case.cell_volumes())
+    assert np.allclose(mesh.centres(), case.cell_centres(), rtol=0, atol=1e-12)
+    assert np.array_equal(mesh.cell_index(case.cell_centres()), np.arange(case.n_cells))
+    rng = np.random.default_rng(4)
+    pts = rng.uniform(-0.5, 9.5, (2000, 3)) * [1, 0.25, 0.15]
+    assert np.array_equal(mesh.cell_index(pts), case.cell_of(pts))
+    assert (mesh.cell_index(pts) == -1).sum() > 0
+    perm = case.cell_centres().copy()
+    perm[[5, 6]] = perm[[6, 5]]
+    with pytest.raises(MappingError, match=r"2 of 840 cell centres"):
+        mesh.verify_cells(perm)
+    # z-fastest order instead of x-fastest
+    nx, ny, nz = mesh.n_cells_xyz
+    zfast = case.cell_centres().reshape(nz, ny, nx, 3).transpose(2, 1, 0, 3).reshape(-1, 3)
+    with pytest.raises(MappingError, match=r"x-fastest"):
+        mesh.verify_cells(zfast)
+    with pytest.raises(MappingError, match=r"840 cells"):
+        mesh.verify_cells(case.cell_centres()[:-1])
+    with pytest.raises(MappingError, match=r"volume"):
+        mesh.verify_cells(case.cell_centres(), case.cell_volumes() * 1.01)
+
+
+# ------------------------------------------------------------------------------- exchange
+def random_state(rng, mesh, n=300):
+    p, r = random_particles(rng, n, rmax=0.09)
+    v = rng.normal(size=(n, 3))
+    u = rng.normal(size=(mesh.n_cells, 3))
+    a = rng.uniform(0, 1, mesh.n_cells)
+    return p, v, r, u, a
+
+
+@pytest.mark.parametrize("porosity", ["centre", "divided", "none"])
+@pytest.mark.parametrize("drag", ["koch_hill", "di_felice", "schiller_naumann"])
+def test_momentum_consistency(porosity, drag):
+    mesh = BoxMesh((1.0, 1.0, 1.0), (5, 5, 5))
+    p, v, r, u, a = random_state(np.random.default_rng(5), mesh)
+    res = compute_exchange(mesh, p, v, r, u, a, gravity_m_s2=(5.6, -8.0, 0.0), drag=drag,
+                           porosity=porosity)
+    on_particles = res.drag_N.sum(axis=0)
+    on_fluid = res.drag_on_fluid_N().sum(axis=0)
+    scale = np.abs(res.drag_N).sum()
+    assert scale > 0
+    assert np.abs(on_particles + on_fluid).max() <= 1e-12 * scale
+    assert np.all(res.k_sl_kg_m3_s >= 0)
+    out = ~res.inside
+    assert res.n_outside == int(out.sum()) > 0
+    assert np.all(res.drag_N[out] == 0) and np.all(res.buoyancy_N[out] == 0)
+
+
+def test_still_fluid_and_uniform_particles():
+    mesh = BoxMesh((1.0, 1.0, 1.0), (4, 4, 4))
+    p, v, r, u, a = random_state(np.random.default_rng(6), mesh, 100)
+    res = compute_exchange(mesh, p, np.zeros_like(v), r, np.zeros_like(u), a,
+                           gravity_m_s2=(0, -9.81, 0))
+    assert np.all(res.drag_N == 0)
+    # all particles at one velocity: Us is that velocity wherever Ksl > 0
+    vel = np.array([0.3, -0.1, 0.2])
+    res = compute_exchange(mesh, p, np.tile(vel, (100, 1)), r, u, a, gravity_m_s2=(0, -9.81, 0))
+    k = res.k_sl_kg_m3_s > 0
+    assert k.sum() > 10 and np.allclose(res.u_s_m_s[k], vel, rtol=1e-12, atol=0)
+    assert np.all(res.u_s_m_s[~k] == 0)
+
+
+def test_buoyancy_balances_weight_of_neutral_particle():
+    mesh = BoxMesh((1.0, 1.0, 1.0), (4, 4, 4))
+    fl = FluidSpec()
+    g = np.array([5.63, -8.04, 0.0])
+    rng = np.random.default_rng(7)
+    p, r = rng.uniform(0.1, 0.9, (50, 3)), rng.uniform(0.01, 0.1, 50)
+    weight = (fl.water.rho_kg_m3 * particle_volumes_m3(r))[:, None] * g
+    ones = np.ones(mesh.n_cells)
+    hydro = np.tile(fl.water.rho_kg_m3 * g, (mesh.n_cells, 1))     # grad p at rest in water
+    for model in ("archimedes", "pressure_gradient"):
+        res = compute_exchange(mesh, p, np.zeros((50, 3)), r, np.zeros((mesh.n_cells, 3)), ones,
+                               gravity_m_s2=g, fluid=fl, grad_p_Pa_m=hydro, buoyancy=model)
+        assert np.abs(res.buoyancy_N + weight).max() <= 1e-12 * np.abs(weight).max(), model
+    # in air: the mixture density is the air's
+    res = compute_exchange(mesh, p, np.zeros((50, 3)), r, np.zeros((mesh.n_cells, 3)),
+                           0 * ones, gravity_m_s2=g, fluid=fl)
+    assert np.allclose(res.buoyancy_N, -weight * fl.air.rho_kg_m3 / fl.water.rho_kg_m3)
+    res = compute_exchange(mesh, p, np.zeros((50, 3)), r, np.zeros((mesh.n_cells, 3)), ones,
+                           gravity_m_s2=g, buoyancy="none")
+    assert np.all(res.buoyancy_N == 0)
+    with pytest.raises(ParameterError, match=r"grad_p_Pa_m"):
+        compute_exchange(mesh, p, np.zeros((50, 3)), r, np.zeros((mesh.n_cells, 3)), ones,
+                         gravity_m_s2=g, buoyancy="pressure_gradient")
+
+
+def test_single_particle_sees_its_cell():
+    mesh = BoxMesh((1.0, 1.0, 1.0), (2, 2, 2))
+    u = np.tile([0.2, 0.0, 0.0], (8, 1))
+    res = compute_exchange(mesh, [[0.25, 0.25, 0.25]], [[0.0, 0.0, 0.0]], [0.02], u,
+                           np.ones(8), gravity_m_s2=(0, -9.81, 0), porosity="centre")
+    eps_p = particle_volumes_m3(0.02) / 0.125
+    assert res.eps_p[0] == pytest.approx(eps_p) and res.eps_f[0] == pytest.approx(1 - eps_p)
+    re = (1 - eps_p) * 1000 * 0.04 * 0.2 / 1e-3
+    beta = drag_law("koch_hill")(eps_p, re, 1e-3, 0.04)
+    f = particle_volumes_m3(0.02) * beta / eps_p * 0.2
+    assert res.drag_N[0] == pytest.approx([f, 0, 0], rel=1e-12)
+    assert res.k_sl_kg_m3_s[0] == pytest.approx(f / 0.2 / 0.125, rel=1e-12)
+
+
+def test_unknown_names_list_valid_ones():
+    mesh = BoxMesh((1.0, 1.0, 1.0), (2, 2, 2))
+    args = (mesh, [[0.5, 0.5, 0.5]], [[0, 0, 0]], [0.1], np.zeros((8, 3)), np.ones(8))
+    with pytest.raises(ParameterError, match=r"drag law='ergun'.*\['di_felice', 'koch_hill', "
+                                             r"'none', 'schiller_naumann'\]"):
+        compute_exchange(*args, gravity_m_s2=(0, -9.81, 0), drag="ergun")
+    with pytest.raises(ParameterError, match=r"porosity method='voronoi'.*\['centre', "
+                                             r"'divided', 'none'\]"):
+        compute_exchange(*args, gravity_m_s2=(0, -9.81, 0), porosity="voronoi")
+    with pytest.raises(ParameterError, match=r"buoyancy model='lift'.*\['archimedes', 'none', "
+                                             r"'pressure_gradient'\]"):
+        compute_exchange(*args, gravity_m_s2=(0, -9.81, 0), buoyancy="lift")
+    assert "none" in POROSITY_METHODS and "none" in BUOYANCY_MODELS
