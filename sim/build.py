@@ -11,6 +11,8 @@ Engine order (each addressed by its label, never by position):
   static_check                                   run.static_kinetic_energy_J > 0
 """
 import math
+import os
+import tempfile
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -47,6 +49,7 @@ class Built:
     debris: object = None
     debris_radii_m: object = None
     wall_before_resume_s: float = 0.0
+    coupling: object = None
     started_wall: float = 0.0
     static_reached: bool = False
 
@@ -139,6 +142,8 @@ def default_reporters(scene):
         out.append(rep.DebrisReporter(dt))
         if scene.barrier is not None:
             out.append(rep.ImpactReporter(dt))
+    if scene.fluid is not None:
+        out.append(rep.FluidReporter(dt))
     if scene.outputs.snapshot_interval_s > 0:
         out.append(rep.SnapshotReporter(scene.outputs.snapshot_interval_s))
     return out
@@ -313,6 +318,15 @@ def build(scene, reporters=None):
     if built.debris is not None and scene.channel is not None:
         engines.append(PyRunner(command="_debrisflow_built.debris()",
                                 iterPeriod=scene.debris.removal_interval_steps, label="debris_removal"))
+    if scene.fluid is not None:
+        from .coupled import FluidCoupling
+        O.dt = _choose_dt(scene, built)     # the coupling interval is a number of DEM steps
+        base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
+            tempfile.mkdtemp(prefix="debrisflow_")
+        built.coupling = FluidCoupling(scene, built, base + "_fluid")
+        built.coupling.check_interval()
+        engines.append(PyRunner(command="_debrisflow_built.coupling()",
+                                iterPeriod=scene.coupling.interval_steps, label="fluid_coupling"))
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s
     if scene.outputs.h5_path:

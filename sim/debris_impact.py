@@ -2,6 +2,9 @@
 
 A bi-disperse block (L1 x H1 x W1 at the upstream end) released down the channel tilted by
 theta, onto a barrier across the channel at x = L2, anchored to the bed and both side walls.
+``fluid = "mixture"`` fills the block's pores with water (air elsewhere) and couples the
+OpenFOAM solver (``sim.coupled``); ``"dry"`` starts no fluid process at all. A dry run and
+its mixture twin share the packing (same parameters and seed: the same cache entry).
 
 Presets
 - ``paper``: Table 1 geometry and grain sizes, 7.5 s (about 9,000 grains: days here).
@@ -27,7 +30,9 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 diameters_m=(0.04, 0.08), mass_fractions=(0.2, 0.8), seed=0,
                 bond_k_n_per_area_N_m3=2e8, bond_strength_Pa=1e8, end_time_s=7.5, dt_s=0.0,
                 dt_safety=0.5, max_impact_speed_m_s=10.0, report_interval_s=0.005,
-                snapshot_interval_s=0.25, out_dir=".", tag="")
+                snapshot_interval_s=0.25, out_dir=".", tag="",
+                fluid="dry", cell_size_m=0.15, coupling_interval_steps=100, drag_law="koch_hill",
+                porosity_method="centre", buoyancy_model="archimedes")
 PRESETS = {
     "paper": {},
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
@@ -61,12 +66,20 @@ def scene_from_params(p):
     barrier = Barrier(barrier_type=p["barrier_type"], single_wire=wire,
                       net_params=(("width_m", channel.width_m), ("height_m", p["barrier_height_m"]),
                                   ("x0_m", channel.barrier_x_m)))
-    name = (f"debris_impact_{p['preset']}_theta{p['slope_deg']:g}_phi{p['solid_fraction']:g}"
+    check_choice("fluid", p["fluid"], ("dry", "mixture"))
+    fluid = coupling = None
+    if p["fluid"] == "mixture":
+        from fluid.spec import FluidSpec
+        from .coupled import Coupling
+        fluid = FluidSpec(cell_size_m=p["cell_size_m"])
+        coupling = Coupling(interval_steps=p["coupling_interval_steps"], drag=p["drag_law"],
+                            porosity=p["porosity_method"], buoyancy=p["buoyancy_model"])
+    name = (f"debris_impact_{p['preset']}_{p['fluid']}_theta{p['slope_deg']:g}_phi{p['solid_fraction']:g}"
             f"_{p['barrier_type']}{p['tag']}")
     return Scene.in_channel(
         channel, name=name, barrier=barrier,
         debris=Debris(packing=packing, max_impact_speed_m_s=p["max_impact_speed_m_s"]),
-        walls=Walls(),
+        walls=Walls(), fluid=fluid, coupling=coupling,
         outputs=Outputs(h5_path=f"{p['out_dir']}/{name}.h5", report_interval_s=p["report_interval_s"],
                         snapshot_interval_s=p["snapshot_interval_s"]),
         run=RunControl(end_time_s=p["end_time_s"], dt_s=p["dt_s"], dt_safety=p["dt_safety"]))

@@ -230,6 +230,8 @@ class ImpactReporter(Reporter):
 
     def report(self, state, writer):
         f = state.debris_forces_on_nodes_N
+        if state._built.coupling is not None:     # the fluid pushes on the nodes too
+            f = f + state._built.coupling.fluid_forces_on_nodes_N()
         normal = node_normals(state._built.placed, state.node_positions_m)
         writer.append(self.name, "time_s", state.time_s, "s")
         writer.append(self.name, "impact_force_N", float(np.sum(np.einsum("ni,ni->n", f, normal))), "N")
@@ -266,6 +268,27 @@ class DebrisReporter(Reporter):
         if built.scene.channel is not None:
             theta = np.radians(built.scene.channel.slope_deg)
             writer.file[f"series/{g}"].attrs["F_T_N"] = acc.initial_mass_kg * 9.81 * np.sin(theta)
+
+
+class FluidReporter(Reporter):
+    """Water upstream and downstream of the barrier line, clamped cells, grains outside the
+    mesh, and the coupling's wall-time shares so far."""
+    name = "fluid"
+    needs = ()
+
+    def report(self, state, writer):
+        built = state._built
+        c = built.coupling
+        x_barrier = built.scene.channel.barrier_x_m
+        upstream, downstream = c.water_volumes_m3(x_barrier)
+        g = self.name
+        writer.append(g, "time_s", state.time_s, "s")
+        writer.append(g, "water_upstream_m3", upstream, "m^3")
+        writer.append(g, "water_downstream_m3", downstream, "m^3")
+        writer.append(g, "clamped_cells", c.last.n_clamped if c.last is not None else 0, "1")
+        writer.append(g, "bodies_outside_mesh", c.last.n_outside if c.last is not None else 0, "1")
+        for key, value in c.wall.items():
+            writer.append(g, f"wall_{key}", value, "s")
 
 
 class SnapshotReporter(Reporter):

@@ -54,13 +54,24 @@ def run(built, end_time_s=None, progress=True):
         chunk = max(1, int(round(scene.run.checkpoint_interval_s / O.dt)))
     t0 = time.time()
     done = 0
-    while done < steps and not built.static_reached:
-        n = min(chunk, steps - done)
-        iter0 = O.iter
-        O.run(n, True)
-        done += O.iter - iter0
-        if scene.run.checkpoint_interval_s > 0 and done < steps and not built.static_reached:
-            save_checkpoint(built)
+    try:
+        while done < steps and not built.static_reached:
+            n = min(chunk, steps - done)
+            iter0 = O.iter
+            O.run(n, True)
+            done += O.iter - iter0
+            if built.coupling is not None and built.coupling.error is not None:
+                raise built.coupling.error
+            if scene.run.checkpoint_interval_s > 0 and done < steps and not built.static_reached:
+                save_checkpoint(built)
+    except BaseException:
+        if built.coupling is not None:
+            built.coupling.client.kill()
+        if built.writer is not None:
+            built.writer.close()   # intact up to the last report
+        raise
+    if built.coupling is not None:
+        built.coupling.stop()
     wall = time.time() - t0 + built.wall_before_resume_s
     if built.dispatcher is not None:
         built.dispatcher.finish()

@@ -222,7 +222,8 @@ class Scene:
     point_loads: tuple = ()
     debris: Debris = None
     walls: Walls = None
-    fluid: object = None
+    fluid: object = None          # fluid.FluidSpec: water and air, CFD mesh
+    coupling: object = None       # sim.coupled.Coupling: how grains and fluid exchange
     outputs: Outputs = Outputs()
     run: RunControl = RunControl()
 
@@ -236,6 +237,10 @@ class Scene:
             raise ParameterError("point_loads need a barrier to act on")
         if self.walls is not None and self.channel is None:
             raise ParameterError("walls need a channel (they are its faces)")
+        if (self.fluid is None) != (self.coupling is None):
+            raise ParameterError("fluid and coupling come together: give both or neither")
+        if self.fluid is not None and (self.channel is None or self.debris is None):
+            raise ParameterError("fluid needs a channel (its mesh) and debris (what it couples to)")
 
     @classmethod
     def in_channel(cls, channel, **kw):

@@ -1,0 +1,170 @@
+"""The fluid in a YADE scene: the OpenFOAM solver as a persistent process, exchanged with every
+``Coupling.interval_steps`` DEM steps (PyRunner ``fluid_coupling``, before ``newton``).
+
+Each exchange at time t, for the grains and the barrier nodes (bonds see no fluid):
+  1. positions, velocities and radii in bulk;
+  2. eps_f, Ksl, Us per cell and each body's drag + buoyancy from the fluid state of the
+     previous exchange (``coupling.exchange``: the fluid gets exactly minus the drag);
+  3. the solver advances to t + interval with those fields and returns U, alpha, p, grad p;
+  4. each body's force is held (``O.forces.setPermF``) until the next exchange.
+The drag is explicit over the interval; the scene warns when the interval exceeds the
+shortest particle relaxation time. A solver that dies or stops answering raises
+``FluidSolverError`` (with its last log lines) within seconds; the run pauses and ``run()``
+re-raises it.
+"""
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .validate import check_choice, check_int
+
+
+@dataclass(frozen=True)
+class Coupling:
+    """How grains and fluid exchange: every ``interval_steps`` DEM steps, with the drag law,
+    porosity method and buoyancy model named (registries in ``coupling``)."""
+    interval_steps: int = 100
+    drag: str = "koch_hill"
+    porosity: str = "centre"
+    buoyancy: str = "archimedes"
+    step_timeout_s: float = 60.0
+
+    def __post_init__(self):
+        from coupling.buoyancy import BUOYANCY_MODELS
+        from coupling.drag import DRAG_LAWS
+        from coupling.porosity import POROSITY_METHODS
+        check_int("coupling.interval_steps", self.interval_steps, lo=1)
+        check_choice("coupling.drag", self.drag, DRAG_LAWS.names())
+        check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
+        check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
+
+
+class FluidCoupling:
+    """Owns the solver process and the exchange; called by the ``fluid_coupling`` engine."""
+
+    def __init__(self, scene, built, case_dir):
+        from yade import O
+        from coupling.mapping import BoxMesh
+        from fluid.case import write_channel_case
+        from fluid.client import FluidClient
+        self.scene = scene
+        self.built = built
+        self.spec = scene.fluid
+        self.settings = scene.coupling
+        self.case = write_channel_case(case_dir, scene.channel, self.spec, water_in_block=True)
+        self.mesh = BoxMesh.from_case(self.case)
+        ids = [built.debris.ids] + ([built.placed.body_ids] if built.placed is not None else [])
+        self.all_ids = np.sort(np.concatenate(ids))
+        self.all_radii = np.array([O.bodies[int(i)].shape.radius for i in self.all_ids])
+        self.client = FluidClient(self.case, step_timeout_s=self.settings.step_timeout_s)
+        self.client.start()
+        self.mesh.verify_cells(self.client.centres, self.client.volumes)
+        n = self.mesh.n_cells
+        self.u_f = np.zeros((n, 3))
+        self.alpha = np.asarray(self.case_alpha(), float)
+        self.grad_p = np.zeros((n, 3))
+        self.state = None
+        self.last = None          # the last ExchangeResult
+        self.last_ids = np.zeros(0, dtype=np.int64)
+        self.error = None
+        self.exchanges = 0
+        self.wall = {"gather_s": 0.0, "exchange_s": 0.0, "fluid_s": 0.0}
+
+    def case_alpha(self):
+        """The initial water fraction per cell, as the case writer set it."""
+        from fluid.case import box_fraction
+        c = self.scene.channel
+        box = ((0.0, c.block_length_m), (0.0, c.block_height_m), (0.0, c.width_m))
+        return box_fraction(self.case.size_m, self.case.n_cells_xyz, box)
+
+    def interval_s(self):
+        from yade import O
+        return self.settings.interval_steps * O.dt
+
+    def check_interval(self):
+        """Warn (and return the message) where the interval exceeds the shortest relaxation
+        time of a grain in a packed cell (eps_p = 0.6) at Re_p -> 0."""
+        from coupling.drag import coupling_interval_ok, relaxation_time_s
+        d = 2.0 * float(self.built.debris_radii_m.min())
+        tau = relaxation_time_s(self.scene.debris.material.density_kg_m3, d, self.spec.water.mu_Pa_s,
+                                self.settings.drag, eps_p=0.6, re_p=0.0)
+        msg = coupling_interval_ok(self.interval_s(), tau)
+        print(f"[coupling] every {self.settings.interval_steps} DEM steps = {self.interval_s():.3g} s; "
+              f"shortest particle relaxation time {float(np.min(tau)):.3g} s "
+              f"(ratio {self.interval_s() / float(np.min(tau)):.3g})", flush=True)
+        if msg:
+            warnings.warn(msg)
+        return msg
+
+    def _alive(self):
+        acc = self.built.debris
+        alive_grains = acc.ids[acc.alive]
+        if self.built.placed is None:
+            return alive_grains
+        return np.concatenate([alive_grains, self.built.placed.body_ids])
+
+    def __call__(self):
+        from yade import O, Vector3
+        import time
+        from coupling.exchange import compute_exchange
+        try:
+            t0 = time.perf_counter()
+            ids = self._alive()
+            pos = self.built.debris.table.positions(ids)
+            bodies = O.bodies
+            vel = []
+            for i in ids:
+                v = bodies[int(i)].state.vel
+                vel.append((v[0], v[1], v[2]))
+            vel = np.array(vel, dtype=float).reshape(-1, 3)
+            radii = self.all_radii[np.searchsorted(self.all_ids, ids)]
+            t1 = time.perf_counter()
+            ex = compute_exchange(self.mesh, pos, vel, radii, self.u_f, self.alpha,
+                                  gravity_m_s2=self.scene.gravity_m_s2, fluid=self.spec,
+                                  grad_p_Pa_m=self.grad_p, drag=self.settings.drag,
+                                  porosity=self.settings.porosity, buoyancy=self.settings.buoyancy)
+            t2 = time.perf_counter()
+            self.state = self.client.step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
+                                          ex.u_s_m_s, set_epsf=self.exchanges == 0)
+            t3 = time.perf_counter()
+            force = ex.drag_N + ex.buoyancy_N
+            for k, i in enumerate(ids):
+                f = force[k]
+                O.forces.setPermF(int(i), Vector3(f[0], f[1], f[2]))
+            for i in np.setdiff1d(self.last_ids, ids):   # removed grains keep no force
+                if bodies[int(i)] is not None:
+                    O.forces.setPermF(int(i), Vector3(0, 0, 0))
+            self.u_f, self.alpha, self.grad_p = self.state.U, self.state.alpha, self.state.gradp
+            self.last, self.last_ids = ex, ids
+            self.exchanges += 1
+            t4 = time.perf_counter()
+            for key, dt in (("gather_s", t1 - t0), ("exchange_s", t2 - t1 + t4 - t3), ("fluid_s", t3 - t2)):
+                self.wall[key] += dt
+        except Exception as err:          # noqa: BLE001  (re-raised by sim.run.run)
+            self.error = err
+            O.pause()
+
+    def fluid_forces_on_nodes_N(self):
+        """(N_nodes, 3) drag + buoyancy on each barrier node at the last exchange."""
+        placed = self.built.placed
+        out = np.zeros((len(placed.body_ids), 3))
+        if self.last is None:
+            return out
+        is_node = np.isin(self.last_ids, placed.body_ids)
+        rows = np.searchsorted(placed.body_ids, self.last_ids[is_node])
+        out[rows] = (self.last.drag_N + self.last.buoyancy_N)[is_node]
+        return out
+
+    def water_volumes_m3(self, barrier_x_m):
+        """(upstream of x, downstream of x) water volume: sum alpha eps_f V over cells."""
+        if self.state is None or self.last is None:
+            return math.nan, math.nan
+        water = self.state.alpha * self.last.eps_f * self.mesh.cell_volume_m3
+        x = self.client.centres[:, 0]
+        return float(water[x < barrier_x_m].sum()), float(water[x >= barrier_x_m].sum())
+
+    def stop(self):
+        if self.client is not None:
+            self.client.stop()
