@@ -326,7 +326,8 @@ def build(scene, reporters=None):
         built.coupling = FluidCoupling(scene, built, base + "_fluid")
         built.coupling.check_interval()
         engines.append(PyRunner(command="_debrisflow_built.coupling()",
-                                iterPeriod=scene.coupling.interval_steps, label="fluid_coupling"))
+                                iterPeriod=scene.coupling.interval_steps, initRun=True,
+                                label="fluid_coupling"))  # at step 0 too: no interval without fluid
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s
     if scene.outputs.h5_path:

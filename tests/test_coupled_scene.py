@@ -1,0 +1,88 @@
+"""Tier 2: the mixture (coupled) scene at the ``test`` preset, end to end with the OpenFOAM
+solver: the exchange conserves momentum, the water starts in the block's pores, grains stay
+accounted for, a dry twin starts no fluid process, and a killed solver stops the run within
+seconds with its log."""
+import os
+import signal
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+pytest.importorskip("yade")
+
+import fluid
+from sim import debris_impact
+from sim.build import build
+from sim.run import run
+
+if not fluid.solver_built():
+    pytestmark = pytest.mark.skipif(not os.environ.get("CI"), reason="solver not built (make setup)")
+
+
+def mixture_scene(out_dir, **kw):
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
+              "fluid": "mixture", "out_dir": str(out_dir), **kw}
+    return debris_impact.scene_from_params(params)
+
+
+def test_exchange_conserves_momentum_and_water_fills_the_pores(tmp_path):
+    from yade import O
+    scene = mixture_scene(tmp_path, end_time_s=0.1)
+    built = build(scene)
+    c = built.coupling
+    for _ in range(5):
+        O.run(scene.coupling.interval_steps, True)
+        assert c.error is None, c.error
+        ex = c.last
+        on_particles = ex.drag_N.sum(axis=0)
+        on_fluid = ex.drag_on_fluid_N().sum(axis=0)
+        scale = np.abs(ex.drag_N).sum() + 1e-300
+        assert np.all(np.abs(on_particles + on_fluid) <= 1e-12 * scale)
+    # water = pore volume of the block: (1 - phi) L1 H1 W1, to the solver's volume error
+    channel = scene.channel
+    block = channel.block_length_m * channel.block_height_m * channel.width_m
+    grains = built.debris.masses.sum() / scene.debris.material.density_kg_m3
+    up, down = c.water_volumes_m3(channel.barrier_x_m)
+    # eps_f per cell is the cell's mean: water in a cell is alpha eps_f V, exact for cells
+    # inside the block; the block's faces cut cells, so allow one cell layer's pore share
+    cell_layer = c.mesh.cell_size_m[0] * channel.block_height_m * channel.width_m
+    assert abs(up + down - (block - grains)) < 0.5 * cell_layer
+    c.stop()
+
+
+def test_mixture_run_accounts_for_grains_and_water(tmp_path):
+    scene = mixture_scene(tmp_path)
+    built = build(scene)
+    run(built, progress=False)
+    with h5py.File(scene.outputs.h5_path) as f:
+        d = f["series/debris"]
+        total = d["retained_mass_kg"][:, 0] + d["in_flight_mass_kg"][:, 0] + d["passed_mass_kg"][:, 0]
+        np.testing.assert_allclose(total, d.attrs["initial_mass_kg"], rtol=1e-12)
+        fl = f["series/fluid"]
+        for name in ("water_upstream_m3", "water_downstream_m3", "clamped_cells", "bodies_outside_mesh"):
+            assert fl[name].attrs["units"] and np.all(np.isfinite(fl[name][:]))
+        assert f["series/impact/impact_force_N"][:, 0].max() > 0
+
+
+def test_dry_twin_starts_no_fluid_process(tmp_path):
+    from yade import O
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
+              "out_dir": str(tmp_path)}
+    built = build(debris_impact.scene_from_params(params))
+    assert built.coupling is None
+    assert "fluid_coupling" not in [e.label for e in O.engines]
+
+
+def test_killed_solver_stops_the_run_within_seconds(tmp_path):
+    from fluid.client import FluidSolverError
+    scene = mixture_scene(tmp_path, end_time_s=5.0)
+    built = build(scene)
+    os.kill(built.coupling.client.proc.pid, signal.SIGKILL)
+    t0 = time.time()
+    with pytest.raises(FluidSolverError):
+        run(built, progress=False)
+    assert time.time() - t0 < 10
+    with h5py.File(scene.outputs.h5_path) as f:     # the file is intact and opens
+        assert "series" in f or f.attrs["scene"]
