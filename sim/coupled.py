@@ -18,17 +18,42 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coupling.registry import Registry
+
 from .validate import check_choice, check_int
+
+FLUID_DOMAINS = Registry("fluid domain")
+
+
+@FLUID_DOMAINS.register("channel")
+def channel_domain(case_dir, channel, spec):
+    """SPEC "Frame": walls at the bed, upstream end and sides, F3 outlet, F4 atmosphere;
+    water in the debris block."""
+    from fluid.case import write_channel_case
+    return write_channel_case(case_dir, channel, spec, water_in_block=True)
+
+
+@FLUID_DOMAINS.register("tank")
+def tank_domain(case_dir, channel, spec):
+    """The channel's box closed at F3 as well (a tank open at the top): water in the block
+    stays at rest where it fills the tank's length; for verification scenes."""
+    from fluid.case import Patch, channel_cells, write_box_case
+    box = ((0.0, channel.block_length_m), (0.0, channel.block_height_m), (0.0, channel.width_m))
+    return write_box_case(case_dir, (channel.length_m, channel.height_m, channel.width_m),
+                          channel_cells(channel, spec.cell_size_m), channel.gravity_m_s2(), spec,
+                          {"ymax": Patch("atmosphere", "atmosphere")}, water_boxes=(box,))
 
 
 @dataclass(frozen=True)
 class Coupling:
     """How grains and fluid exchange: every ``interval_steps`` DEM steps, with the drag law,
-    porosity method and buoyancy model named (registries in ``coupling``)."""
+    porosity method and buoyancy model named (registries in ``coupling``), in the fluid
+    domain named (``FLUID_DOMAINS``: "channel" or "tank")."""
     interval_steps: int = 100
     drag: str = "koch_hill"
     porosity: str = "centre"
     buoyancy: str = "archimedes"
+    domain: str = "channel"
     step_timeout_s: float = 60.0
 
     def __post_init__(self):
@@ -39,6 +64,7 @@ class Coupling:
         check_choice("coupling.drag", self.drag, DRAG_LAWS.names())
         check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
         check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
+        check_choice("coupling.domain", self.domain, FLUID_DOMAINS.names())
 
 
 class FluidCoupling:
@@ -47,13 +73,12 @@ class FluidCoupling:
     def __init__(self, scene, built, case_dir):
         from yade import O
         from coupling.mapping import BoxMesh
-        from fluid.case import write_channel_case
         from fluid.client import FluidClient
         self.scene = scene
         self.built = built
         self.spec = scene.fluid
         self.settings = scene.coupling
-        self.case = write_channel_case(case_dir, scene.channel, self.spec, water_in_block=True)
+        self.case = FLUID_DOMAINS.get(self.settings.domain)(case_dir, scene.channel, self.spec)
         self.mesh = BoxMesh.from_case(self.case)
         ids = [built.debris.ids] + ([built.placed.body_ids] if built.placed is not None else [])
         self.all_ids = np.sort(np.concatenate(ids))

@@ -1,0 +1,95 @@
+"""Tier 2: one sphere settling in still liquid, through the whole coupled pipeline (YADE,
+exchange, OpenFOAM).
+
+At terminal velocity the drag balances the submerged weight:
+    V_p beta(eps_p, Re_p) / eps_p * w = (rho_p - rho_f) V_p g,   Re_p = eps_f rho_f d w / mu_f,
+with w the slip (particle velocity minus the fluid velocity it sees; the solver's cell
+velocity carries the particle's own wake, so the slip and not the particle's velocity is
+what the law fixes). The test solves this for w with the chosen law and the sphere's eps_p
+in its cell, and compares: within 3 %. In the Stokes regime (Re_p << 1) the result must also
+be Stokes' w = (rho_p - rho_f) g d^2 / (18 mu_f), within those 3 % plus what Koch-Hill's
+F0(eps_p) = 1 + 3 sqrt(eps_p / 2) + ... adds at this sphere's eps_p = 8e-5 (1.8 %).
+"""
+import dataclasses
+import os
+
+import numpy as np
+import pytest
+
+pytest.importorskip("yade")
+
+import fluid
+from coupling.drag import drag_law, koch_hill_f0
+from fluid.spec import FluidSpec, Phase
+from sim.build import build
+from sim.coupled import Coupling
+from sim.geometry import Channel
+from sim.scene import Debris, LooseSphere, RunControl, Scene, Walls
+
+if not fluid.solver_built():
+    pytestmark = pytest.mark.skipif(not os.environ.get("CI"), reason="solver not built (make setup)")
+
+D = 0.008
+RHO_P = 2500.0
+G = 9.81
+
+
+def predicted_slip(law, mu, rho_f, eps_p):
+    fn = drag_law(law)
+    lo, hi = 1e-9, 10.0
+    for _ in range(200):                      # bisection on the force balance
+        w = 0.5 * (lo + hi)
+        re = (1 - eps_p) * rho_f * D * w / mu
+        drag_per_volume = fn(eps_p, re, mu, D) / eps_p * w
+        if drag_per_volume > (RHO_P - rho_f) * G:
+            hi = w
+        else:
+            lo = w
+    return 0.5 * (lo + hi)
+
+
+def settle(mu, sim_time_s, tmp_path, law="koch_hill", interval_steps=20):
+    from yade import O
+    # a tank (closed at F3 too) of liquid up to 0.75 m, air above: the atmosphere patch must
+    # see air (its p_rgh = 0 is the air's hydrostatics); the liquid spans the tank's length
+    # to within 0.1 mm (Channel wants the block shorter than the channel)
+    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
+                 block_height_m=0.75, barrier_x_m=0.59995)
+    spec = FluidSpec(water=Phase("water", 1000.0, mu), cell_size_m=0.15)
+    scene = Scene.in_channel(ch, name="settling",
+                             debris=Debris(spheres=(LooseSphere((0.3, 0.6, 0.15), D / 2),),
+                                           max_impact_speed_m_s=0.5),
+                             walls=Walls(), fluid=spec,
+                             coupling=Coupling(interval_steps=interval_steps, drag=law, domain="tank"),
+                             run=RunControl(end_time_s=sim_time_s))
+    scene = dataclasses.replace(scene, outputs=dataclasses.replace(scene.outputs, h5_path=str(tmp_path / "s.h5")))
+    built = build(scene)
+    c = built.coupling
+    O.run(int(sim_time_s / O.dt), True)
+    assert c.error is None, c.error
+    ex = c.last
+    slip = ex.u_f_seen_m_s[0, 1] - O.bodies[int(built.debris.ids[0])].state.vel[1]
+    c.stop()
+    built.writer.close()
+    return slip, float(ex.eps_p[0])
+
+
+def test_stokes_regime_terminal_slip(tmp_path):
+    mu = 10.0
+    tau = RHO_P * D**2 / (18 * mu)
+    slip, eps_p = settle(mu, 12 * tau, tmp_path)
+    stokes = (RHO_P - 1000.0) * G * D**2 / (18 * mu)
+    assert (1000.0 * D * stokes / mu) < 0.01
+    assert abs(slip / predicted_slip("koch_hill", mu, 1000.0, eps_p) - 1) < 0.03
+    f0 = float(koch_hill_f0(eps_p))
+    assert abs(slip / stokes - 1) < 0.03 + (f0 - 1)
+
+
+def test_intermediate_reynolds_terminal_slip(tmp_path):
+    mu = 0.05
+    w = predicted_slip("koch_hill", mu, 1000.0, 8e-5)
+    re = 1000.0 * D * w / mu
+    assert 10 < re < 200
+    tau = RHO_P / ((RHO_P - 1000.0) * G) * w   # time to reach w at the submerged weight
+    slip, eps_p = settle(mu, 8 * tau, tmp_path, interval_steps=100)
+    assert abs(slip / predicted_slip("koch_hill", mu, 1000.0, eps_p) - 1) < 0.03
