@@ -93,3 +93,52 @@ def test_intermediate_reynolds_terminal_slip(tmp_path):
     tau = RHO_P / ((RHO_P - 1000.0) * G) * w   # time to reach w at the submerged weight
     slip, eps_p = settle(mu, 8 * tau, tmp_path, interval_steps=100)
     assert abs(slip / predicted_slip("koch_hill", mu, 1000.0, eps_p) - 1) < 0.03
+
+
+def start_in_tank(rho_p, mu, tmp_path, sim_time_s):
+    """A grain released at rest in a tank of still liquid, on 0.05 m cells: at 0.15 m cells
+    VOF's parasitic currents (interFoam's too: 0.12 m/s in the water after 0.5 s) would move
+    the liquid more than the grain's own physics does."""
+    from yade import O
+    from sim.contacts import ContactMaterial
+    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
+                 block_height_m=0.75, barrier_x_m=0.59995)
+    spec = FluidSpec(water=Phase("water", 1000.0, mu), cell_size_m=0.05)
+    scene = Scene.in_channel(ch, name="tank",
+                             debris=Debris(spheres=(LooseSphere((0.3, 0.6, 0.15), D / 2),),
+                                           material=ContactMaterial(density_kg_m3=rho_p),
+                                           max_impact_speed_m_s=0.5),
+                             walls=Walls(), fluid=spec,
+                             coupling=Coupling(interval_steps=20, domain="tank"),
+                             run=RunControl(end_time_s=sim_time_s))
+    scene = dataclasses.replace(scene, outputs=dataclasses.replace(scene.outputs, h5_path=str(tmp_path / "t.h5")))
+    built = build(scene)
+    body = O.bodies[int(built.debris.ids[0])]
+    return built, body
+
+
+def test_particle_of_the_fluid_density_stays_suspended(tmp_path):
+    from yade import O
+    built, body = start_in_tank(1000.0, 1e-3, tmp_path, 0.25)
+    O.run(int(0.25 / O.dt), True)
+    assert built.coupling.error is None
+    # free fall over 0.25 s would reach g t = 2.5 m/s; the buoyancy cancels the weight exactly
+    # (archimedes with the cell's mixture density, alpha = 1 there)
+    assert np.linalg.norm(body.state.vel) < 1e-4 * G * 0.25
+    built.coupling.stop()
+    built.writer.close()
+
+
+def test_denser_particle_starts_sinking_at_the_reduced_gravity(tmp_path):
+    from yade import O
+    rho_p = 2500.0
+    built, body = start_in_tank(rho_p, 1e-3, tmp_path, 0.01)
+    steps = int(0.002 / O.dt)
+    O.run(steps, True)
+    t = O.time
+    a = body.state.vel[1] / t
+    # in water the drag at these speeds (|v| < 0.02 m/s) is below 1e-3 of the weight
+    expected = -G * (1 - 1000.0 / rho_p)
+    assert abs(a / expected - 1) < 0.01
+    built.coupling.stop()
+    built.writer.close()
