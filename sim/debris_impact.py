@@ -32,7 +32,8 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 dt_safety=0.5, max_impact_speed_m_s=10.0, report_interval_s=0.005,
                 snapshot_interval_s=0.25, out_dir=".", tag="",
                 fluid="dry", cell_size_m=0.15, coupling_interval_steps=100, drag_law="koch_hill",
-                porosity_method="centre", buoyancy_model="archimedes")
+                porosity_method="divided", buoyancy_model="archimedes", fluid_max_co=0.5,
+                surface_tension_N_m=0.0)
 PRESETS = {
     "paper": {},
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
@@ -71,7 +72,10 @@ def scene_from_params(p):
     if p["fluid"] == "mixture":
         from fluid.spec import FluidSpec
         from .coupled import Coupling
-        fluid = FluidSpec(cell_size_m=p["cell_size_m"])
+        # surface tension off by default: the capillary length (2.7 mm) is far below the cells,
+        # where it would only drive parasitic currents
+        fluid = FluidSpec(cell_size_m=p["cell_size_m"], max_co=p["fluid_max_co"],
+                          surface_tension_N_m=p["surface_tension_N_m"])
         coupling = Coupling(interval_steps=p["coupling_interval_steps"], drag=p["drag_law"],
                             porosity=p["porosity_method"], buoyancy=p["buoyancy_model"])
     name = (f"debris_impact_{p['preset']}_{p['fluid']}_theta{p['slope_deg']:g}_phi{p['solid_fraction']:g}"
