@@ -468,13 +468,17 @@ def write_channel_case(case_dir, channel, fluid=None, *, water_in_block=True, ep
     """The channel of SPEC "Frame": box L3 x H x W, x down the slope, y normal to the bed.
 
     F1 bed (y = 0), F2 upstream end (x = 0), F5/F6 side walls (z = 0, W): no-slip walls;
-    F3 (x = L3) outlet; F4 (y = H) atmosphere. Gravity channel.gravity_m_s2() (tilted).
+    F3 (x = L3) an open end at p = 0 (a free outfall: water and grains leave the channel
+    there; air may come back in), F4 (y = H) atmosphere. Gravity channel.gravity_m_s2().
+    F3 is not the SPEC's zero-gradient outlet: zero-gradient pressure and velocity together
+    leave the outlet flux undetermined, and in the coupled impact the air at F3 ran away to
+    over 100 m/s within 20 ms (t = 1.0-1.6 s of the quick mixture, at 0.15 and 0.075 m cells).
     Water initially fills the debris block [0, L1] x [0, H1] x [0, W] (exact cell fractions)."""
     fluid = fluid or FluidSpec()
     n = channel_cells(channel, fluid.cell_size_m)
     patches = {
         "xmin": Patch("upstream", "wall"),
-        "xmax": Patch("outlet", "outlet"),
+        "xmax": Patch("outlet", "pressure", p_Pa=0.0, inlet_alpha=0.0),
         "ymin": Patch("bed", "wall"),
         "ymax": Patch("atmosphere", "atmosphere"),
         "zmin": Patch("side_z0", "wall"),
