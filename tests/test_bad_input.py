@@ -1,0 +1,85 @@
+"""Tier 1/2: every user-facing entry point refuses bad values before anything is simulated,
+with a message that names the parameter, the value and the allowed range or choices."""
+import math
+import warnings
+
+import pytest
+
+from barrier_builders.barrier_types import build_barrier
+from barrier_builders.parallel_bond import BondProperties
+from sim import debris_impact
+from sim.coupled import Coupling
+from sim.geometry import Channel
+from sim.packing import DebrisSpec
+from sim.scene import Barrier, RunControl, Scene
+from sim.validate import ParameterError
+
+
+def refused(fn, *words):
+    with pytest.raises(ParameterError) as err:
+        fn()
+    text = str(err.value)
+    for w in words:
+        assert w in text, f"{w!r} not in {text!r}"
+    return text
+
+
+def impact_params(**kw):
+    return {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test", **kw}
+
+
+@pytest.mark.parametrize("name,value", [("length_m", -1.0), ("width_m", 0.0), ("height_m", -2.0),
+                                        ("block_length_m", 0.0)])
+def test_negative_or_zero_sizes(name, value):
+    refused(lambda: Channel(**{name: value}), name, repr(value), "allowed range")
+
+
+def test_solid_fraction_beyond_the_packer():
+    refused(lambda: DebrisSpec(solid_fraction=0.75), "solid_fraction", "0.75")
+
+
+def test_barrier_outside_the_channel_or_taller_than_the_domain():
+    refused(lambda: Channel(barrier_x_m=12.0), "barrier_x_m", "12.0", "allowed range")
+    refused(lambda: debris_impact.scene_from_params(impact_params(barrier_height_m=5.0)),
+            "barrier_height_m", "5.0", "allowed range")
+
+
+def test_node_spacing_below_a_node_diameter():
+    refused(lambda: build_barrier("I", d1_m=0.005), "d1_m", "0.005")
+    refused(lambda: build_barrier("II", d2_m=0.008), "d2_m", "0.008")
+
+
+def test_unknown_names_list_the_valid_ones():
+    refused(lambda: Coupling(drag="ergun"), "coupling.drag", "ergun", "koch_hill")
+    refused(lambda: Coupling(porosity="voronoi"), "coupling.porosity", "voronoi", "divided")
+    refused(lambda: Coupling(buoyancy="magic"), "coupling.buoyancy", "archimedes")
+    refused(lambda: Barrier(barrier_type="IV"), "barrier_type", "IV", "III")
+    refused(lambda: debris_impact.scene_from_params(impact_params(preset="fast")), "preset", "fast", "quick")
+
+
+@pytest.mark.parametrize("value", [0, -3, 2.5])
+def test_coupling_interval_must_be_a_positive_integer(value):
+    refused(lambda: Coupling(interval_steps=value), "coupling.interval_steps", repr(value))
+
+
+def test_bond_strength_and_stiffness_checked():
+    refused(lambda: BondProperties(sigma_c_Pa=-1.0), "sigma_c_Pa", "-1.0")
+    refused(lambda: BondProperties(k_n_per_area_N_m3=0.0), "k_n_per_area_N_m3", "0.0")
+    assert math.isinf(BondProperties(sigma_c_Pa=math.inf).sigma_c_Pa)   # unbreakable is allowed
+
+
+def test_time_step_above_the_stable_limit_is_refused_unless_forced():
+    pytest.importorskip("yade")
+    from sim.build import build
+    net = Barrier(barrier_type="chain", net_params=(("node_count", 3),))
+    refused(lambda: build(Scene(barrier=net, run=RunControl(dt_s=1.0))), "run.dt_s", "stable limit")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        built = build(Scene(barrier=net, run=RunControl(dt_s=1.0, force_dt=True)))
+    assert built.dt_s == 1.0
+    assert any("exceeds the stable limit" in str(w.message) for w in caught)
+
+
+def test_fluid_without_coupling_or_channel_is_refused():
+    from fluid.spec import FluidSpec
+    refused(lambda: Scene(fluid=FluidSpec()), "fluid and coupling")
