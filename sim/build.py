@@ -50,6 +50,7 @@ class Built:
     debris_radii_m: object = None
     wall_before_resume_s: float = 0.0
     coupling: object = None
+    watchdog: object = None
     started_wall: float = 0.0
     static_reached: bool = False
 
@@ -349,6 +350,11 @@ def build(scene, reporters=None):
         built.static_check = StaticCheck(built, scene.run)
         engines.append(PyRunner(command="_debrisflow_built.static_check()",
                                 iterPeriod=scene.run.static_check_interval_steps, label="static_check"))
+    if scene.run.watchdog_interval_steps:
+        from .watchdog import Watchdog
+        built.watchdog = Watchdog(built, scene.run.watchdog_interval_steps)
+        engines.append(PyRunner(command="_debrisflow_built.watchdog()",
+                                iterPeriod=scene.run.watchdog_interval_steps, label="watchdog"))
     engines.append(PyRunner(command="_debrisflow_progress()", realPeriod=scene.outputs.progress_interval_wall_s,
                             label="progress", dead=True))   # run() wakes it
     O.engines = engines

@@ -62,6 +62,10 @@ def run(built, end_time_s=None, progress=True):
             done += O.iter - iter0
             if built.coupling is not None and built.coupling.error is not None:
                 raise built.coupling.error
+            if built.watchdog is not None and built.watchdog.error is not None:
+                if built.writer is not None:
+                    save_checkpoint(built)        # the state it stopped in, for a post-mortem
+                raise built.watchdog.error
             if scene.run.checkpoint_interval_s > 0 and done < steps and not built.static_reached:
                 save_checkpoint(built)
     except BaseException:

@@ -184,7 +184,8 @@ class RunControl:
     depend on masses, and gravity keeps the true weights as permanent forces) and kinetic
     damping stops all motion at each kinetic-energy peak. ``local_damping`` is YADE's
     NewtonIntegrator damping. ``checkpoint_interval_s`` > 0 saves the run (``sim.checkpoint``)
-    that often, next to its HDF5 file."""
+    that often, next to its HDF5 file. ``watchdog_interval_steps`` (0: off) is how often
+    ``sim.watchdog`` looks for non-finite values, runaway energy and escaped grains."""
     end_time_s: float = 1.0
     dt_s: float = 0.0
     dt_safety: float = 0.5
@@ -195,6 +196,7 @@ class RunControl:
     static_check_interval_steps: int = 200
     relaxation: str = "none"
     checkpoint_interval_s: float = 0.0
+    watchdog_interval_steps: int = 1000
 
     def __post_init__(self):
         positive("run.end_time_s", self.end_time_s)
@@ -206,6 +208,7 @@ class RunControl:
         check_int("run.static_check_interval_steps", self.static_check_interval_steps, lo=1)
         check_choice("run.relaxation", self.relaxation, RELAXATION)
         non_negative("run.checkpoint_interval_s", self.checkpoint_interval_s)
+        check_int("run.watchdog_interval_steps", self.watchdog_interval_steps, lo=0)
 
     @property
     def static(self):

@@ -1,6 +1,7 @@
 """Tier 1/2: every user-facing entry point refuses bad values before anything is simulated,
 with a message that names the parameter, the value and the allowed range or choices."""
 import math
+import os
 import warnings
 
 import pytest
@@ -11,7 +12,7 @@ from sim import debris_impact
 from sim.coupled import Coupling
 from sim.geometry import Channel
 from sim.packing import DebrisSpec
-from sim.scene import Barrier, RunControl, Scene
+from sim.scene import Barrier, Outputs, PointLoad, RunControl, Scene
 from sim.validate import ParameterError
 
 
@@ -83,3 +84,30 @@ def test_time_step_above_the_stable_limit_is_refused_unless_forced():
 def test_fluid_without_coupling_or_channel_is_refused():
     from fluid.spec import FluidSpec
     refused(lambda: Scene(fluid=FluidSpec()), "fluid and coupling")
+
+
+def test_watchdog_stops_a_blowing_up_run_with_a_diagnosis(tmp_path):
+    """A forced time step 50x the stable one makes a bonded chain explode; the watchdog
+    stops the run naming the runaway energy, leaves a checkpoint and an HDF5 file that opens."""
+    pytest.importorskip("yade")
+    import h5py
+    from sim.build import build
+    from sim.checkpoint import paths
+    from sim.run import run
+    from sim.watchdog import WatchdogError
+    net = Barrier(barrier_type="chain", net_params=(("node_count", 6),))
+    probe = build(Scene(barrier=net))
+    limit = probe.dt_limit_s
+    scene = Scene(barrier=net, point_loads=(PointLoad(points_m=((0.0, 0.005, 0.1),), force_N=(1.0, 0.0, 0.0)),),
+                  outputs=Outputs(h5_path=str(tmp_path / "boom.h5"), report_interval_s=1e-3),
+                  run=RunControl(end_time_s=1000 * limit * 50, dt_s=50 * limit, force_dt=True,
+                                 watchdog_interval_steps=10))
+    built = build(scene)
+    with pytest.raises(WatchdogError) as err:
+        run(built, progress=False)
+    assert "kinetic energy" in str(err.value) or "non-finite" in str(err.value)
+    assert "t = " in str(err.value) and "step" in str(err.value)
+    scene_file, state_file = paths(scene)
+    assert os.path.exists(scene_file) and os.path.exists(state_file)
+    with h5py.File(scene.outputs.h5_path) as f:
+        assert "series/energy/kinetic_energy_J" in f
