@@ -287,11 +287,22 @@ def debris_dt_limit(scene, built):
     return min(limits)
 
 
+def _check_output_folder(scene):
+    """Refuse an output folder that is missing or not writable before anything is built."""
+    if not scene.outputs.h5_path:
+        return
+    folder = os.path.dirname(os.path.abspath(scene.outputs.h5_path))
+    if not os.path.isdir(folder) or not os.access(folder, os.W_OK | os.X_OK):
+        raise ParameterError(f"outputs.h5_path={scene.outputs.h5_path!r}: the folder {folder!r} "
+                             "does not exist or is not writable")
+
+
 def build(scene, reporters=None):
     """Reset ``O`` and fill it from ``scene``; return the Built handles."""
     from yade import (O, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, InsertionSortCollider,
                       NewtonIntegrator, PyRunner)
     import __main__
+    _check_output_folder(scene)
     O.reset()
     built = Built(scene=scene, started_wall=time.time())
     built.interaction_loop = _interaction_loop(scene)

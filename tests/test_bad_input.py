@@ -111,3 +111,12 @@ def test_watchdog_stops_a_blowing_up_run_with_a_diagnosis(tmp_path):
     assert os.path.exists(scene_file) and os.path.exists(state_file)
     with h5py.File(scene.outputs.h5_path) as f:
         assert "series/energy/kinetic_energy_J" in f
+
+
+def test_unwritable_output_folder_is_refused_before_the_run(tmp_path):
+    pytest.importorskip("yade")
+    from sim.build import build
+    net = Barrier(barrier_type="chain", net_params=(("node_count", 3),))
+    missing = tmp_path / "no_such_folder" / "run.h5"
+    refused(lambda: build(Scene(barrier=net, outputs=Outputs(h5_path=str(missing)))),
+            "outputs.h5_path", "not writable")
