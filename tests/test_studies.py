@@ -1,0 +1,181 @@
+"""The parametric-study layer (studies/): tables, the failure-mode classifier, and the smoke
+pipeline (two test-preset dry runs through yade, then studies.summarize) for Group I."""
+import glob
+import math
+import os
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+from studies import runs as R
+from studies.failure_modes import classify
+
+STUDIES_DIR = os.path.join(R.REPO, "studies")
+TABLES = sorted(glob.glob(os.path.join(STUDIES_DIR, "*", "*.table")))
+STUDY_TABLES = [(os.path.dirname(t), t) for t in TABLES] + [
+    (os.path.join(STUDIES_DIR, n), R.default_table(os.path.join(STUDIES_DIR, n)))
+    for n, info in R.STUDIES.items() if "table" in info]
+
+
+def test_every_study_has_a_table_and_a_smoke_table():
+    for name, info in R.STUDIES.items():
+        d = os.path.join(STUDIES_DIR, name)
+        assert os.path.isfile(R.default_table(d)), name
+        assert os.path.isfile(os.path.join(d, "smoke.table")), name
+        assert len(R.read_table(os.path.join(d, "smoke.table"))) == 2, name
+
+
+@pytest.mark.parametrize("study_dir,table", STUDY_TABLES,
+                         ids=[os.path.relpath(t, R.REPO) for _, t in STUDY_TABLES])
+def test_table_parses_with_yade_and_names_are_unique(study_dir, table):
+    yade_utils = pytest.importorskip("yade.utils")
+    theirs = yade_utils.TableParamReader(table).paramDict()
+    ours = R.read_table_raw(table)
+    assert sorted(theirs) == sorted(ours)
+    for line in ours:
+        assert theirs[line] == ours[line]
+    mod = R.scene_module(study_dir)
+    names = []
+    for line, desc, p, stem in R.study_rows(study_dir, table):
+        assert set(theirs[line]) - {"description"} <= set(mod.DEFAULTS), (line, theirs[line])
+        # the naming and the validation are the scene's own
+        scene = mod.scene_from_params(p)
+        assert scene.name == stem and os.path.basename(scene.outputs.h5_path) == f"{stem}.h5"
+        names.append(stem)
+    assert len(set(names)) == len(names), names
+    if os.path.basename(table) == "smoke.table":
+        assert {p["preset"] for *_, p, _ in R.study_rows(study_dir, table)} == {"test"}
+        if R.STUDIES[os.path.basename(study_dir)]["kind"] != "cables":
+            assert {p["fluid"] for *_, p, _ in R.study_rows(study_dir, table)} == {"dry"}
+
+
+def test_file_names_are_unique_across_studies():
+    seen = {}
+    for study_dir, table in STUDY_TABLES:
+        if R.STUDIES[os.path.basename(study_dir)]["kind"] == "cables":
+            continue
+        for line, _, _, stem in R.study_rows(study_dir, table):
+            assert stem not in seen, (stem, seen.get(stem), table)
+            seen[stem] = f"{table}:{line}"
+
+
+def test_tables_set_the_study_parameters():
+    def rows(name):
+        return [p for _, _, p, _ in R.study_rows(os.path.join(STUDIES_DIR, name))]
+    g1 = rows("group1_slope")
+    assert [p["slope_deg"] for p in g1] == [20, 25, 30, 35]
+    assert {p["barrier_height_m"] for p in g1} == {0.74}      # 1.48 m x 1/2 from the quick preset
+    g2 = rows("group2_solid_fraction")
+    assert sorted({p["solid_fraction"] for p in g2}) == [0.0739, 0.1478, 0.2373, 0.3370, 0.4613, 0.4983, 0.5508, 0.6041]
+    assert len(g2) == 16 and {p["fluid"] for p in g2} == {"mixture", "dry"}
+    fs = rows("failure_strength")
+    assert [p["bond_strength_Pa"] for p in fs] == [s * 1e6 for s in range(7, 26)]
+    assert {p["bond_k_n_per_area_N_m3"] for p in fs} == {4e8}
+    fk = rows("failure_stiffness")
+    assert {p["bond_strength_Pa"] for p in fk} == {5e6, 13e6, 20e6} and len(fk) == 15
+    assert min(p["bond_k_n_per_area_N_m3"] for p in fk) == 1.5e8 and max(p["bond_k_n_per_area_N_m3"] for p in fk) == 2.5e8
+    bt = rows("barrier_types")
+    assert [p["barrier_type"] for p in bt] == ["I", "II", "III"]
+    assert {p["barrier_height_m"] for p in bt} == {0.53} and {p["solid_fraction"] for p in bt} == {0.2373}
+    assert {p["preset"] for n in ("group1_slope", "group2_solid_fraction", "failure_strength",
+                                   "failure_stiffness", "barrier_types") for p in rows(n)} == {"quick"}
+
+
+# ---------------------------------------------------------------------------------------
+# classifier
+
+NET = dict(y0_m=0.0, height_m=1.0, z0_m=0.0, width_m=1.2)
+
+
+def log(points, t0=1.0, dt=0.01):
+    """A break log from (eta, zeta) pairs, in time order."""
+    pts = np.asarray(points, float).reshape(-1, 2)
+    return {"time_s": t0 + dt * np.arange(len(pts)), "y_m": pts[:, 0] * NET["height_m"],
+            "z_m": pts[:, 1] * NET["width_m"]}
+
+
+def test_no_breaks_moderate_deformation_is_none():
+    assert classify(None, NET, 0.1)[0] == "none"
+    assert classify(log([]), NET, 0.25)[0] == "none"      # exactly at the threshold: not excessive
+
+
+def test_no_breaks_excessive_deformation_is_mode_IV():
+    mode, why = classify(log([]), NET, 0.3)
+    assert mode == "IV" and "0.25" in why
+    assert classify(log([]), NET, 0.3, deformation_fraction=0.5)[0] == "none"
+
+
+def test_mode_I_bottom_then_lateral():
+    pts = [(0.02, 0.5), (0.03, 0.45), (0.02, 0.55), (0.05, 0.3), (0.04, 0.7)]
+    pts += [(0.3, 0.02), (0.5, 0.98), (0.6, 0.03), (0.7, 0.97)] * 3
+    mode, why = classify(log(pts), NET, 0.2)
+    assert mode == "I" and "reach the lateral edges" in why
+
+
+def test_mode_II_from_the_centre():
+    pts = [(0.5, 0.5), (0.45, 0.55), (0.55, 0.45), (0.5, 0.4)] + [(0.05, 0.5)] * 10
+    assert classify(log(pts), NET, 0.2)[0] == "II"
+
+
+def test_mode_III_centre_and_bottom_at_once():
+    pts = [(0.5, 0.5), (0.02, 0.5), (0.5, 0.45), (0.03, 0.4)] + [(0.3, 0.5)] * 20
+    assert classify(log(pts), NET, 0.2)[0] == "III"
+
+
+def test_single_break():
+    assert classify(log([(0.02, 0.5)]), NET, 0.0)[0] == "I"
+    assert classify(log([(0.5, 0.5)]), NET, 0.0)[0] == "II"
+    assert classify(log([(0.6, 0.01)]), NET, 0.0)[0] == "I"       # a lateral edge is an edge
+
+
+def test_time_order_not_log_order_and_clipping():
+    # the log is out of time order: the earliest breaks are central
+    lg = {"time_s": np.array([2.0, 2.1, 2.2, 1.0, 1.1, 1.2]),
+          "y_m": np.array([0.01, 0.02, 0.01, 0.5, 0.55, 0.6]),
+          "z_m": np.array([0.6, 0.5, 0.7, 0.6, 0.55, 0.65])}
+    assert classify(lg, NET, 0.0)[0] == "II"
+    # below the bed / outside the net: clipped onto the edge
+    assert classify(log([(-0.1, 0.5), (-0.05, 1.3), (0.0, 0.5)]), NET, 0.0)[0] == "I"
+
+
+def test_initiation_set_size():
+    # 100 breaks: the first ceil(0.1 * 100) = 10 decide; 10 central then 90 at the bottom
+    pts = [(0.5, 0.5)] * 10 + [(0.02, 0.5)] * 90
+    assert classify(log(pts), NET, 0.0)[0] == "II"
+    assert classify(log(pts), NET, 0.0, initial_fraction=0.5)[0] == "I"
+
+
+# ---------------------------------------------------------------------------------------
+# smoke pipeline, Group I: two dry test-preset runs (a few seconds each) then summarize
+
+def test_group1_smoke_pipeline(tmp_path):
+    pytest.importorskip("yade")
+    study = os.path.join(STUDIES_DIR, "group1_slope")
+    table = os.path.join(study, "smoke.table")
+    results = tmp_path / "results"
+    results.mkdir()
+    rows = R.study_rows(study, table)
+    assert len(rows) == 2
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    t0 = time.time()
+    for line, desc, p, stem in rows:
+        env["YADE_BATCH"] = f"{table}:{line}"
+        out = subprocess.run(["yade", "-n", "-x", os.path.join(R.REPO, "yade_scripts", "debris_impact.py")],
+                             cwd=results, env=env, capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+        assert (results / f"{stem}.h5").is_file(), os.listdir(results)
+    subprocess.run(["/usr/bin/python3", "-m", "studies.summarize", study, str(results), "--table", "smoke.table"],
+                   cwd=R.REPO, check=True, capture_output=True, timeout=300)
+    print(f"smoke runs + summary: {time.time() - t0:.1f} s")
+    for fig in ("fig05_impact_force_vs_time", "fig06_mean_velocity", "fig07_peak_force_vs_velocity"):
+        assert (results / f"{fig}.png").stat().st_size > 1000
+    md = (results / "summary.md").read_text()
+    for line, desc, p, stem in rows:
+        assert desc in md and f"{stem}.h5" in md
+    assert "Peak impact force grows with slope angle" in md and "Missing runs" not in md
+    # the full table against the same folder: every quick run is listed as missing
+    from studies.summarize import summarize
+    res = summarize(study, str(tmp_path / "full"), extra_dirs=[str(results)])
+    assert len(res["missing"]) == 4 and "Missing runs" in open(res["summary"]).read()
