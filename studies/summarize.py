@@ -469,7 +469,8 @@ def study_barrier_types(done, out_dir, written, expected_n):
                                 HOLDS if all(times[0] < t for t in times[1:]) else FAILS, rule))
     paper = {"I": 91.82, "II": 92.24, "III": 96.84}
     nums = ", ".join(f"{t}: {fmt(100 * r['m']['retained_fraction'])} % (paper {paper.get(t, 'n/a')} %)" for t, r in zip(types, rs))
-    claims.append(Claim("Retained mass (SPEC, Fig. 8b numbers for Barriers I-III) rises from I to III", nums,
+    claims.append(Claim("Retained mass rises from Barrier I to III (SPEC's measured numbers, Fig. 8b: not in its "
+                        "trend list)", nums,
                         (HOLDS if strictly_increasing([r["m"]["retained_fraction"] for r in rs]) else FAILS)
                         if len(rs) >= 2 else f"{NA} (fewer than 2 runs)", "strictly increasing from I to III"))
     return claims
@@ -563,7 +564,10 @@ def render(name, study_dir, table, search, rows, done, missing, claims, written,
         extra = [k for r in done for k in r["m"] if k.startswith(("max_total_force_", "max_mean_force_per_bond_", "peak_cable_", "t_peak_cable_"))]
         extra = list(dict.fromkeys(extra))
         if info["kind"] == "barrier_types" and extra:
-            out += ["", "### Barrier loads", "", "| description | " + " | ".join(extra) + " | largest bond force [N] | its component |",
+            hdr = [("time of " + k[2:-2].replace("_", " ") + " [s]") if k.startswith("t_") else (k[:-2].replace("_", " ") + " [N]")
+                   for k in extra]
+            out += ["", "### Barrier loads (peaks over time)", "",
+                    "| description | " + " | ".join(hdr) + " | largest bond force [N] | its component |",
                     "|" + "---|" * (len(extra) + 3)]
             for r in done:
                 out.append(f"| {r['desc']} | " + " | ".join(fmt(r["m"].get(k, np.nan)) for k in extra)

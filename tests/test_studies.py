@@ -150,14 +150,16 @@ def test_initiation_set_size():
 # ---------------------------------------------------------------------------------------
 # smoke pipeline, Group I: two dry test-preset runs (a few seconds each) then summarize
 
-def test_group1_smoke_pipeline(tmp_path):
+@pytest.fixture(scope="module")
+def group1_smoke(tmp_path_factory):
+    """The two rows of group1_slope/smoke.table run as yade-batch runs them: one ``yade -x``
+    process a row, YADE_BATCH=<table>:<line>, in the results folder."""
     pytest.importorskip("yade")
     study = os.path.join(STUDIES_DIR, "group1_slope")
     table = os.path.join(study, "smoke.table")
-    results = tmp_path / "results"
+    results = tmp_path_factory.mktemp("group1_smoke") / "results"
     results.mkdir()
     rows = R.study_rows(study, table)
-    assert len(rows) == 2
     env = dict(os.environ, OMP_NUM_THREADS="1")
     t0 = time.time()
     for line, desc, p, stem in rows:
@@ -166,9 +168,15 @@ def test_group1_smoke_pipeline(tmp_path):
                              cwd=results, env=env, capture_output=True, text=True, timeout=300)
         assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
         assert (results / f"{stem}.h5").is_file(), os.listdir(results)
+    print(f"two smoke runs: {time.time() - t0:.1f} s")
+    return study, results, rows
+
+
+def test_group1_smoke_pipeline(group1_smoke, tmp_path):
+    study, results, rows = group1_smoke
+    assert len(rows) == 2
     subprocess.run(["/usr/bin/python3", "-m", "studies.summarize", study, str(results), "--table", "smoke.table"],
                    cwd=R.REPO, check=True, capture_output=True, timeout=300)
-    print(f"smoke runs + summary: {time.time() - t0:.1f} s")
     for fig in ("fig05_impact_force_vs_time", "fig06_mean_velocity", "fig07_peak_force_vs_velocity"):
         assert (results / f"{fig}.png").stat().st_size > 1000
     md = (results / "summary.md").read_text()
@@ -179,3 +187,21 @@ def test_group1_smoke_pipeline(tmp_path):
     from studies.summarize import summarize
     res = summarize(study, str(tmp_path / "full"), extra_dirs=[str(results)])
     assert len(res["missing"]) == 4 and "Missing runs" in open(res["summary"]).read()
+
+
+def test_regenerate_picks_the_table_the_files_belong_to(group1_smoke, tmp_path, monkeypatch):
+    """regenerate over a copy of the study folder holding the smoke runs' files."""
+    import shutil
+    from studies import regenerate
+    _, results, rows = group1_smoke
+    study = tmp_path / "group1_slope"
+    (study / "smoke").mkdir(parents=True)
+    for t in ("params.table", "smoke.table"):
+        shutil.copy(os.path.join(STUDIES_DIR, "group1_slope", t), study / t)
+    for *_, stem in rows:
+        shutil.copy(results / f"{stem}.h5", study / "smoke" / f"{stem}.h5")
+    monkeypatch.setattr(regenerate, "STUDIES_DIR", str(tmp_path))
+    out = regenerate.regenerate()
+    assert out == [str(study / "smoke" / "summary.md")]
+    md = open(out[0]).read()
+    assert "smoke.table" in md and "Missing runs" not in md and "fig05_impact_force_vs_time.png" in md
