@@ -280,10 +280,9 @@ def debris_dt_limit(scene, built):
         limits.append(pair_dt(r_min, d.material, None, scene.walls.material, v))
     if scene.barrier is not None:
         node = scene.barrier.node
-        node_mat = node.contact_material()
-        limits.append(pair_dt(r_min, d.material, node.radius_m, node_mat, v))
+        limits.append(pair_dt(r_min, d.material, node.radius_m, node, v))
         # the node's side: its mass against the debris' stiffness at the same overlap
-        limits.append(pair_dt(node.radius_m, node_mat, r_min, d.material, v))
+        limits.append(pair_dt(node.radius_m, node, r_min, d.material, v))
     return min(limits)
 
 

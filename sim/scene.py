@@ -18,28 +18,17 @@ from .validate import ParameterError, check_choice, check_int, check_range, non_
 
 
 @dataclass(frozen=True)
-class NodeMaterial:
-    """Barrier nodes (SPEC "DEM"): spheres of 0.01 m, wire mass lumped on them; the elastic
-    constants and restitution are for debris-node contacts only."""
+class NodeMaterial(ContactMaterial):
+    """Barrier nodes (SPEC "DEM"): spheres of 0.01 m with the wire's mass lumped on them; the
+    contact constants are for debris-node contacts only (nodes touch nothing else)."""
     radius_m: float = 0.005
     density_kg_m3: float = 5300.0
     young_Pa: float = 5e6
-    poisson: float = 0.3
     restitution: float = 0.3
-    friction_coefficient: float = 0.7
 
     def __post_init__(self):
-        for name in ("radius_m", "density_kg_m3", "young_Pa"):
-            positive(f"node.{name}", getattr(self, name))
-        check_range("node.poisson", self.poisson, -1.0, 0.5, lo_open=True)
-        check_range("node.restitution", self.restitution, 0.0, 1.0, lo_open=True)
-        non_negative("node.friction_coefficient", self.friction_coefficient)
-
-    def contact_material(self):
-        """The node as a debris contact partner (Hertz constants, restitution, friction)."""
-        return ContactMaterial(density_kg_m3=self.density_kg_m3, young_Pa=self.young_Pa,
-                               poisson=self.poisson, restitution=self.restitution,
-                               friction_coefficient=self.friction_coefficient)
+        super().__post_init__()
+        positive("node.radius_m", self.radius_m)
 
 
 @dataclass(frozen=True)
