@@ -67,17 +67,22 @@ def barrier_parameters(name):
     return tuple(net_params) + CABLE_PARAMS
 
 
+def check_barrier_parameters(name, params):
+    """Raise ParameterError unless ``params`` (a mapping) are all arguments of barrier ``name``."""
+    allowed = barrier_parameters(name)
+    for key in params:
+        if key not in allowed:
+            raise ParameterError(f"{key}={params[key]!r}: not a parameter of barrier {name!r}; "
+                                 f"valid choices are {sorted(allowed)}")
+
+
 def build_barrier(name, **params):
     """NetData of the barrier type ``name`` (a key of BARRIER_TYPES), net arguments
     overriding the type's defaults. Cables: ``cable_count`` equally spaced (with an optional
     ``cable_spacing_m``), or explicit ``cable_elevations_m`` (replacing the type's own
     cables); ``cable_count=0`` for none."""
     bt = _barrier_type(name)
-    allowed = barrier_parameters(name)
-    for key in params:
-        if key not in allowed:
-            raise ParameterError(f"{key}={params[key]!r}: not a parameter of barrier {name!r}; "
-                                 f"valid choices are {sorted(allowed)}")
+    check_barrier_parameters(name, params)
     for key in bt.required:
         if key not in params:
             raise ParameterError(f"{key}: barrier {name!r} needs it (the paper does not give "

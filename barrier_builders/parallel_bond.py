@@ -18,9 +18,6 @@ import numpy as np
 
 from sim.validate import check_range, positive
 
-UNBREAKABLE = math.inf
-
-
 @dataclass(frozen=True)
 class BondProperties:
     """Stiffness and strength of one barrier component (single wire, double twist, cable).
@@ -45,10 +42,6 @@ class BondProperties:
         check_range("sigma_c_Pa", self.sigma_c_Pa, lo=0.0, lo_open=True, allow_inf=True)
         check_range("tau_c_Pa", self.tau_c_Pa, lo=0.0, lo_open=True, allow_inf=True)
         check_range("radius_multiplier", self.radius_multiplier, lo=0.0, hi=1.0, lo_open=True)
-
-    @property
-    def breakable(self):
-        return math.isfinite(self.sigma_c_Pa) or math.isfinite(self.tau_c_Pa)
 
     def scaled(self, factor):
         """The same component with stiffness and strength times ``factor`` (double twist = 2x)."""
@@ -90,9 +83,6 @@ def breaking(sigma_Pa, tau_Pa, sigma_c_Pa, tau_c_Pa):
     by_sigma = np.asarray(sigma_Pa) >= sigma_c_Pa
     by_tau = np.asarray(tau_Pa) >= tau_c_Pa
     return np.where(by_sigma, 1, np.where(by_tau, 2, 0))
-
-
-CRITERIA = ("intact", "sigma_max", "tau_max", "tension_native", "shear_native")
 
 
 def utilisation(sigma_Pa, tau_Pa, sigma_c_Pa, tau_c_Pa):

@@ -70,15 +70,19 @@ def _barrier(scene, built):
 
 
 def bond_stiffness_table(placed):
-    """(M, 4) kn, ks, kr, ktw of the placed bonds as YADE holds them (the wire law has no
-    moments: kr = ktw = 0; its kn is the first branch of the wire's curve)."""
+    """(M, 4) axial, objective shear (k_s A of Eq. 17), bending and twist stiffness of the
+    placed bonds, read from YADE. CohFrictPhys.ks carries YADE's (Ra+Rb)/L shear scaling
+    (``place._set_parallel_bond``), undone here; the wire law has no moments (kr = ktw = 0)."""
     from yade import O
     inters = (O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids)
     if placed.law == "wire":
         rows = [(i.phys.kn, i.phys.ks, 0.0, 0.0) for i in inters]
     else:
         rows = [(i.phys.kn, i.phys.ks, i.phys.kr, i.phys.ktw) for i in inters]
-    return np.array(rows, dtype=float).reshape(-1, 4)
+    k = np.array(rows, dtype=float).reshape(-1, 4)
+    if placed.law == "parallel_bond":
+        k[:, 1] *= 2 * placed.net.node_radius_m / placed.initial_length_m
+    return k
 
 
 def barrier_dt_limit(placed):
@@ -90,10 +94,7 @@ def barrier_dt_limit(placed):
     inertia = np.array([O.bodies[int(i)].state.inertia[0] for i in ids])
     local = np.searchsorted(ids, placed.bond_body_ids)
     k = bond_stiffness_table(placed)
-    radius = placed.net.node_radius_m
-    # CohFrictPhys.ks carries YADE's (Ra+Rb)/L shear scaling; undo it for the objective k_s
-    k_shear = k[:, 1] * (2 * radius) / placed.initial_length_m if placed.law == "parallel_bond" else k[:, 1]
-    return bond_critical_dt(mass, inertia, local, k[:, 0], k_shear, k[:, 2], k[:, 3],
+    return bond_critical_dt(mass, inertia, local, k[:, 0], k[:, 1], k[:, 2], k[:, 3],
                             placed.initial_length_m, free=~placed.net.anchored)
 
 
@@ -201,7 +202,7 @@ def scale_masses_for_relaxation(placed, gravity_m_s2):
     local = np.searchsorted(ids, placed.bond_body_ids)
     k = bond_stiffness_table(placed)
     arm = 0.5 * placed.initial_length_m
-    k_shear = k[:, 1] * (2 * placed.net.node_radius_m) / placed.initial_length_m if placed.law == "parallel_bond" else k[:, 1]
+    k_shear = k[:, 1]
     k_trans = np.zeros(len(ids))
     k_rot = np.zeros(len(ids))
     for end in (0, 1):
@@ -329,9 +330,10 @@ def build(scene, reporters=None):
     if built.debris is not None and scene.channel is not None:
         engines.append(PyRunner(command="_debrisflow_built.debris()",
                                 iterPeriod=scene.debris.removal_interval_steps, label="debris_removal"))
+    built.dt_s = _choose_dt(scene, built)
+    O.dt = built.dt_s                       # the coupling interval is a number of DEM steps
     if scene.fluid is not None:
         from .coupled import FluidCoupling
-        O.dt = _choose_dt(scene, built)     # the coupling interval is a number of DEM steps
         base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
             tempfile.mkdtemp(prefix="debrisflow_")
         built.coupling = FluidCoupling(scene, built, base + "_fluid")
@@ -339,8 +341,6 @@ def build(scene, reporters=None):
         engines.append(PyRunner(command="_debrisflow_built.coupling()",
                                 iterPeriod=scene.coupling.interval_steps, initRun=True,
                                 label="fluid_coupling"))  # at step 0 too: no interval without fluid
-    built.dt_s = _choose_dt(scene, built)
-    O.dt = built.dt_s
     if scene.outputs.h5_path:
         built.writer = H5Writer(scene.outputs.h5_path, scene.to_json(), scene.outputs.flush_interval_wall_s)
         built.writer.set_attr("dt_s", built.dt_s)

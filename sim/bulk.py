@@ -25,3 +25,14 @@ class BodyTable:
             raise RuntimeError(f"BodyTable: {len(self.ids)} bodies known, YADE has {len(xyz)}; "
                                "a body was added or erased behind the table's back")
         return xyz[rows]
+
+    def velocities(self, ids):
+        """(len(ids), 3) velocities: YADE has no bulk accessor, so one Python pass, indexing
+        each Vector3 (tuple() of it is 3x slower)."""
+        from yade import O
+        bodies = O.bodies
+        rows = []
+        for i in ids:
+            v = bodies[int(i)].state.vel
+            rows.append((v[0], v[1], v[2]))
+        return np.array(rows, dtype=float).reshape(-1, 3)

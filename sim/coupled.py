@@ -25,6 +25,11 @@ from .validate import check_choice, check_int
 FLUID_DOMAINS = Registry("fluid domain")
 
 
+def water_box(channel):
+    """The debris block, where the water starts: ((x0, x1), (y0, y1), (z0, z1))."""
+    return ((0.0, channel.block_length_m), (0.0, channel.block_height_m), (0.0, channel.width_m))
+
+
 @FLUID_DOMAINS.register("channel")
 def channel_domain(case_dir, channel, spec):
     """SPEC "Frame": walls at the bed, upstream end and sides, F3 outlet, F4 atmosphere;
@@ -38,10 +43,9 @@ def tank_domain(case_dir, channel, spec):
     """The channel's box closed at F3 as well (a tank open at the top): water in the block
     stays at rest where it fills the tank's length; for verification scenes."""
     from fluid.case import Patch, channel_cells, write_box_case
-    box = ((0.0, channel.block_length_m), (0.0, channel.block_height_m), (0.0, channel.width_m))
     return write_box_case(case_dir, (channel.length_m, channel.height_m, channel.width_m),
                           channel_cells(channel, spec.cell_size_m), channel.gravity_m_s2(), spec,
-                          {"ymax": Patch("atmosphere", "atmosphere")}, water_boxes=(box,))
+                          {"ymax": Patch("atmosphere", "atmosphere")}, water_boxes=(water_box(channel),))
 
 
 @dataclass(frozen=True)
@@ -100,9 +104,7 @@ class FluidCoupling:
     def case_alpha(self):
         """The initial water fraction per cell, as the case writer set it."""
         from fluid.case import box_fraction
-        c = self.scene.channel
-        box = ((0.0, c.block_length_m), (0.0, c.block_height_m), (0.0, c.width_m))
-        return box_fraction(self.case.size_m, self.case.n_cells_xyz, box)
+        return box_fraction(self.case.size_m, self.case.n_cells_xyz, water_box(self.scene.channel))
 
     def interval_s(self):
         from yade import O
@@ -137,13 +139,9 @@ class FluidCoupling:
         try:
             t0 = time.perf_counter()
             ids = self._alive()
-            pos = self.built.debris.table.positions(ids)
+            table = self.built.debris.table
+            pos, vel = table.positions(ids), table.velocities(ids)
             bodies = O.bodies
-            vel = []
-            for i in ids:
-                v = bodies[int(i)].state.vel
-                vel.append((v[0], v[1], v[2]))
-            vel = np.array(vel, dtype=float).reshape(-1, 3)
             radii = self.all_radii[np.searchsorted(self.all_ids, ids)]
             t1 = time.perf_counter()
             ex = compute_exchange(self.mesh, pos, vel, radii, self.u_f, self.alpha,

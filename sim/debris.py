@@ -66,14 +66,8 @@ class DebrisAccounting:
         return idx, self.table.positions(self.ids[idx])
 
     def velocities(self):
-        from yade import O
         idx = np.flatnonzero(self.alive)
-        bodies = O.bodies
-        rows = []
-        for k in idx:                       # index the Vector3: tuple() of it is 3x slower
-            v = bodies[int(self.ids[k])].state.vel
-            rows.append((v[0], v[1], v[2]))
-        return idx, np.array(rows, dtype=float).reshape(-1, 3)
+        return idx, self.table.velocities(self.ids[idx])
 
     def __call__(self):
         idx, pos = self.positions()

@@ -47,7 +47,6 @@ PRESETS = {
 
 def scene_from_params(p):
     check_choice("preset", p["preset"], PRESETS)
-    check_choice("barrier_type", p["barrier_type"], ("I", "II", "III", "hexagonal", "rectangular", "diamond"))
     positive("barrier_height_m", p["barrier_height_m"])
     if p["barrier_height_m"] > p["channel_height_m"]:
         from .validate import ParameterError

@@ -51,13 +51,9 @@ class Barrier:
     wire_diameter_m: float = 0.0
 
     def __post_init__(self):
-        from barrier_builders.barrier_types import BARRIER_TYPES, barrier_parameters
+        from barrier_builders.barrier_types import BARRIER_TYPES, check_barrier_parameters
         check_choice("barrier_type", self.barrier_type, BARRIER_TYPES)
-        allowed = barrier_parameters(self.barrier_type)
-        for key, value in self.net_params:
-            if key not in allowed:
-                raise ParameterError(f"{key}={value!r}: not a parameter of barrier "
-                                     f"{self.barrier_type!r}; valid choices are {sorted(allowed)}")
+        check_barrier_parameters(self.barrier_type, dict(self.net_params))
         if self.double_twist is None:
             object.__setattr__(self, "double_twist", self.single_wire.scaled(2.0))
         if self.cable is None:
