@@ -49,9 +49,11 @@ class Built:
     debris: object = None
     debris_radii_m: object = None
     wall_before_resume_s: float = 0.0
+    cpu_before_resume_s: float = 0.0
     coupling: object = None
     watchdog: object = None
     started_wall: float = 0.0
+    started_cpu_s: float = 0.0
     static_reached: bool = False
 
 
@@ -304,7 +306,8 @@ def build(scene, reporters=None):
     import __main__
     _check_output_folder(scene)
     O.reset()
-    built = Built(scene=scene, started_wall=time.time())
+    from .run import cpu_s
+    built = Built(scene=scene, started_wall=time.time(), started_cpu_s=cpu_s())
     built.interaction_loop = _interaction_loop(scene)
     bounds = [Bo1_Sphere_Aabb()] + ([Bo1_Wall_Aabb()] if scene.walls is not None else [])
     engines = [ForceResetter(label="force_resetter"),

@@ -23,8 +23,10 @@ def paths(scene):
 
 def _python_state(built):
     from yade import O
+    from .run import cpu_s
     state = {"version": STATE_VERSION, "iter": O.iter, "time_s": O.time, "scene": built.scene.to_json(),
-             "wall_s": built.wall_before_resume_s + (time.time() - built.started_wall)}
+             "wall_s": built.wall_before_resume_s + (time.time() - built.started_wall),
+             "cpu_s": built.cpu_before_resume_s + (cpu_s() - built.started_cpu_s)}
     if built.bond_reader is not None:
         state["intact"] = built.bond_reader.intact.copy()
     if built.breakage is not None:
@@ -91,6 +93,7 @@ def resume(scene, reporters=None):
     built.dispatcher.writer = built.writer
     _truncate_h5(built.writer, state["time_s"], O.dt)
     built.wall_before_resume_s = state["wall_s"]
+    built.cpu_before_resume_s = state.get("cpu_s", 0.0)
     if built.bond_reader is not None:
         reader = built.bond_reader
         reader.intact = state["intact"]

@@ -13,12 +13,22 @@ Presets
   flow's velocities scale with sqrt(g L), times with sqrt(L / g)); the net's spacing and
   wires are kept, so its stiffness relative to the debris load is 4x the paper's per unit
   area of impact: deflections are smaller than at full scale.
+- ``study``: the ``quick`` geometry for 3 s (at 35 deg the impact force is stationary from
+  about 2 s) with the grain-grain and grain-wall Young's moduli scaled by 0.1, which lifts
+  their Hertz step limit above the barrier's (the step is then set by the net): the
+  parametric studies' default, a few minutes a run. Its cost and error against the finest
+  settings are measured in ``studies/accuracy_cost``.
+- ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
+  for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
+  that its finest settings run here within the hour.
 - ``test``: a 0.3 m block in a 2.4 m channel for 1 s, for CI.
 """
+import dataclasses
 import math
 
 from barrier_builders.parallel_bond import BondProperties
 
+from .contacts import DEBRIS, WALL
 from .geometry import Channel
 from .packing import DebrisSpec
 from .scene import Barrier, Debris, Outputs, RunControl, Scene, Walls
@@ -33,12 +43,19 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 snapshot_interval_s=0.25, out_dir=".", tag="",
                 fluid="dry", cell_size_m=0.15, coupling_interval_steps=100, drag_law="koch_hill",
                 porosity_method="divided", buoyancy_model="archimedes", fluid_max_co=0.5,
-                surface_tension_N_m=0.0)
+                surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100)
 PRESETS = {
     "paper": {},
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
                   block_length_m=0.6, block_height_m=0.525, barrier_x_m=3.0,
                   barrier_height_m=0.74, end_time_s=5.3, snapshot_interval_s=0.25),
+    "study": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
+                  block_length_m=0.6, block_height_m=0.525, barrier_x_m=3.0,
+                  barrier_height_m=0.74, end_time_s=3.0, snapshot_interval_s=0.25,
+                  grain_young_scale=0.1),
+    "reference": dict(channel_length_m=3.0, channel_width_m=0.4, channel_height_m=0.7,
+                      block_length_m=0.4, block_height_m=0.35, barrier_x_m=2.0,
+                      barrier_height_m=0.49, end_time_s=2.2, snapshot_interval_s=0.5),
     "test": dict(channel_length_m=2.4, channel_width_m=0.32, channel_height_m=0.6,
                  block_length_m=0.3, block_height_m=0.3, barrier_x_m=1.2, barrier_height_m=0.3,
                  end_time_s=1.0, report_interval_s=0.005, snapshot_interval_s=0.25),
@@ -61,11 +78,15 @@ def scene_from_params(p):
                          solid_fraction=p["solid_fraction"],
                          block_m=(channel.block_length_m, channel.block_height_m, channel.width_m),
                          seed=p["seed"])
+    positive("grain_young_scale", p["grain_young_scale"])
+    debris_material = dataclasses.replace(DEBRIS, young_Pa=DEBRIS.young_Pa * p["grain_young_scale"])
+    wall_material = dataclasses.replace(WALL, young_Pa=WALL.young_Pa * p["grain_young_scale"])
     wire = BondProperties(k_n_per_area_N_m3=p["bond_k_n_per_area_N_m3"],
                           sigma_c_Pa=p["bond_strength_Pa"], tau_c_Pa=p["bond_strength_Pa"])
     barrier = Barrier(barrier_type=p["barrier_type"], single_wire=wire,
                       net_params=(("width_m", channel.width_m), ("height_m", p["barrier_height_m"]),
-                                  ("x0_m", channel.barrier_x_m)))
+                                  ("x0_m", channel.barrier_x_m)),
+                      breakage_max_interval_steps=p["breakage_interval_steps"])
     check_choice("fluid", p["fluid"], ("dry", "mixture"))
     fluid = coupling = None
     if p["fluid"] == "mixture":
@@ -81,8 +102,9 @@ def scene_from_params(p):
             f"_{p['barrier_type']}{p['tag']}")
     return Scene.in_channel(
         channel, name=name, barrier=barrier,
-        debris=Debris(packing=packing, max_impact_speed_m_s=p["max_impact_speed_m_s"]),
-        walls=Walls(), fluid=fluid, coupling=coupling,
+        debris=Debris(packing=packing, material=debris_material,
+                      max_impact_speed_m_s=p["max_impact_speed_m_s"]),
+        walls=Walls(material=wall_material), fluid=fluid, coupling=coupling,
         outputs=Outputs(h5_path=f"{p['out_dir']}/{name}.h5", report_interval_s=p["report_interval_s"],
                         snapshot_interval_s=p["snapshot_interval_s"]),
         run=RunControl(end_time_s=p["end_time_s"], dt_s=p["dt_s"], dt_safety=p["dt_safety"]))

@@ -1,6 +1,7 @@
 """Run a built scene to its end time (or to rest), printing progress, then close its file."""
 import math
 import sys
+import resource
 import time
 
 from .params import max_steps
@@ -34,6 +35,13 @@ class Progress:
               f"ETA={eta:.0f} s {rate:.0f} steps/s", file=self.stream, flush=True)
 
 
+def cpu_s():
+    """CPU seconds of this process and its finished children (the fluid solver once stopped):
+    a cost that other jobs on the machine do not inflate as they do wall time."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run(built, end_time_s=None, progress=True):
     """Advance ``O`` to ``end_time_s`` (the scene's by default), or until the static check
     pauses it, writing a checkpoint every ``run.checkpoint_interval_s`` between steps (never
@@ -52,7 +60,7 @@ def run(built, end_time_s=None, progress=True):
     chunk = steps
     if scene.run.checkpoint_interval_s > 0:
         chunk = max(1, int(round(scene.run.checkpoint_interval_s / O.dt)))
-    t0 = time.time()
+    t0, cpu0 = time.time(), cpu_s()
     done = 0
     try:
         while done < steps and not built.static_reached:
@@ -77,6 +85,7 @@ def run(built, end_time_s=None, progress=True):
     if built.coupling is not None:
         built.coupling.stop()
     wall = time.time() - t0 + built.wall_before_resume_s
+    cpu = cpu_s() - cpu0 + built.cpu_before_resume_s
     if built.dispatcher is not None:
         built.dispatcher.finish()
         if built.breakage is not None:
@@ -84,6 +93,7 @@ def run(built, end_time_s=None, progress=True):
             built.writer.write_array("tables/break_log", built.breakage.log.as_array(), "see fields",
                                      fields=",".join(LOG_FIELDS), criteria=",".join(CRITERIA))
         built.writer.set_attr("wall_time_s", wall)
+        built.writer.set_attr("cpu_time_s", cpu)
         built.writer.set_attr("steps", O.iter)
         built.writer.set_attr("static_reached", built.static_reached)
         built.writer.close()
