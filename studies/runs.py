@@ -24,6 +24,7 @@ STUDIES = {
     "failure_strength": dict(kind="failure_strength", script="yade_scripts/debris_impact.py"),
     "failure_stiffness": dict(kind="failure_stiffness", script="yade_scripts/debris_impact.py"),
     "barrier_types": dict(kind="barrier_types", script="yade_scripts/debris_impact.py"),
+    "accuracy_cost": dict(kind="accuracy_cost", script="yade_scripts/debris_impact.py"),
     # Group III runs the project's own table (see group3_cables/README.md)
     "group3_cables": dict(kind="cables", script="yade_scripts/cable_load_test.py",
                           table="yade_scripts/cable_load_test.table"),
@@ -35,7 +36,7 @@ STATIONARY_TAIL_FRACTION = 0.2
 
 
 def study_info(study_dir):
-    name = os.path.basename(os.path.normpath(study_dir))
+    name = os.path.basename(os.path.abspath(study_dir))
     if name not in STUDIES:
         raise KeyError(f"{study_dir!r}: not a known study folder; known: {sorted(STUDIES)}")
     return name, STUDIES[name]

@@ -1,0 +1,202 @@
+"""The accuracy-cost study (``studies/accuracy_cost``): each rung's error against the finest
+run and its cost, a table (``summary.md``) and a figure of error against CPU time.
+
+    /usr/bin/python3 -m studies.ladder studies/accuracy_cost RESULTS_DIR
+
+Rows are named ``<knob>_<value>`` (the table's ``description``); ``finest`` is the reference
+of every row except the ``weak_breakage_*`` rows, whose reference is ``weak_breakage_1`` (a
+weak net checked every step). ``base_noise`` differs from ``base`` by 1 % in the time step
+only: its difference from ``base`` is the run-to-run scatter of this chaotic granular flow,
+below which no rung's error is resolved.
+
+Errors: peak and stationary impact force, retained mass and maximum elongation relative
+(|x - x_ref| / |x_ref|); time of the peak in seconds; broken bonds as a count. The figure's
+error is the larger of the peak-force and retained-mass errors (the two a barrier design
+reads off), against CPU time (solver included), log-log; the Pareto front joins the rungs
+that no other rung beats in both.
+"""
+import argparse
+import os
+
+import h5py
+import numpy as np
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from . import runs as R  # noqa: E402
+from .summarize import fmt  # noqa: E402
+
+RELATIVE = ("peak_impact_N", "stationary_impact_N", "retained_mass_kg", "max_elongation_m")
+ABSOLUTE = ("t_peak_impact_s", "broken_bonds")
+LABELS = {"peak_impact_N": "peak force", "stationary_impact_N": "stationary force",
+          "retained_mass_kg": "retained mass", "max_elongation_m": "max elongation",
+          "t_peak_impact_s": "time of peak [s]", "broken_bonds": "broken bonds"}
+KNOBS = ("finest", "base", "dt_safety", "stiffness", "cell", "coupling", "porosity", "breakage",
+         "preset", "weak_breakage")
+
+
+def knob_of(desc):
+    for k in sorted(KNOBS, key=len, reverse=True):
+        if desc == k or desc.startswith(k + "_"):
+            return k
+    raise ValueError(f"row {desc!r}: not a rung of a known knob {KNOBS}")
+
+
+def reference_of(desc):
+    return "weak_breakage_1" if knob_of(desc) == "weak_breakage" else "finest"
+
+
+def errors(m, ref):
+    out = {}
+    for k in RELATIVE:
+        out[k] = abs(m[k] - ref[k]) / abs(ref[k]) if ref[k] else abs(m[k] - ref[k])
+    for k in ABSOLUTE:
+        out[k] = abs(m[k] - ref[k])
+    out["design"] = max(out["peak_impact_N"], out["retained_mass_kg"])
+    return out
+
+
+def pareto(points):
+    """Indices of (cost, error) points that no other point beats in both (ties kept)."""
+    keep = []
+    for i, (c, e) in enumerate(points):
+        if not any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i):
+            keep.append(i)
+    return sorted(keep, key=lambda i: points[i][0])
+
+
+def load(study_dir, results_dir):
+    rows = R.study_rows(study_dir)
+    out, missing = {}, []
+    for line, desc, p, stem in rows:
+        path = R.find_h5(stem, [results_dir])
+        if path is None:
+            missing.append(desc)
+            continue
+        run = R.load_run(path)
+        m = R.metrics(run)
+        m["retained_mass_kg"] = m["retained_fraction"] * m["initial_mass_kg"]
+        with h5py.File(path, "r") as f:
+            m["cpu_time_s"] = float(f.attrs.get("cpu_time_s", np.nan))
+            m["steps"] = int(f.attrs.get("steps", 0))
+            m["dt_s"] = float(f.attrs.get("dt_s", np.nan))
+        out[desc] = dict(p=p, m=m, stem=stem)
+    return rows, out, missing
+
+
+def summarize_ladder(study_dir, results_dir):
+    study_dir = os.path.abspath(study_dir)
+    results_dir = results_dir if os.path.isabs(results_dir) else os.path.join(study_dir, results_dir)
+    rows, runs, missing = load(study_dir, results_dir)
+    for desc, r in runs.items():
+        ref = runs.get(reference_of(desc))
+        r["err"] = errors(r["m"], ref["m"]) if ref else None
+    written = [plot(runs, results_dir)] if any(r["err"] for r in runs.values()) else []
+    md = render(rows, runs, missing, written, results_dir)
+    path = os.path.join(results_dir, "summary.md")
+    with open(path, "w") as f:
+        f.write(md)
+    return dict(summary=path, figures=written, missing=missing, done=list(runs), runs=runs)
+
+
+def plot(runs, out_dir):
+    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    pts, names = [], []
+    markers = {"base": "s", "dt_safety": "o", "stiffness": "v", "cell": "D", "coupling": "^",
+               "porosity": "P", "breakage": "X", "preset": "*", "weak_breakage": "x"}
+    floor = 1e-4
+    for desc, r in runs.items():
+        if desc == "finest" or not r["err"] or knob_of(desc) == "weak_breakage":
+            continue
+        e = max(r["err"]["design"], floor)
+        c = r["m"]["cpu_time_s"]
+        k = knob_of(desc)
+        ax.loglog(c, e, markers.get(k, "o"), ms=11 if k == "preset" else 7,
+                  color="crimson" if k == "preset" else None, label=k if k not in names else None)
+        ax.annotate(desc, (c, e), fontsize=6, xytext=(3, 3), textcoords="offset points")
+        names.append(k)
+        pts.append((c, e, desc))
+    if pts:
+        front = pareto([(c, e) for c, e, _ in pts])
+        ax.loglog([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, label="Pareto front")
+    if "finest" in runs:
+        ax.axvline(runs["finest"]["m"]["cpu_time_s"], color="grey", lw=1, ls=":", label="finest run's cost")
+    if "base_noise" in runs and runs.get("base") and runs["base_noise"]["err"]:
+        noise = errors(runs["base_noise"]["m"], runs["base"]["m"])["design"]
+        ax.axhline(max(noise, floor), color="grey", lw=1, ls="-.", label="scatter (base vs base_noise)")
+    ax.axhline(0.05, color="green", lw=1, label="5 %")
+    ax.set_xlabel("CPU time of the run [s] (YADE + fluid solver)")
+    ax.set_ylabel("max(|err| peak force, |err| retained mass) vs finest")
+    ax.set_title("Accuracy against cost, 35 deg mixture at the reference scale", fontsize=10)
+    ax.legend(fontsize=7, loc="best")
+    path = os.path.join(out_dir, "error_vs_cost.png")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def render(rows, runs, missing, written, out_dir):
+    out = ["# Accuracy against cost (`studies/accuracy_cost`)", "",
+           "Generated by `/usr/bin/python3 -m studies.ladder` from the HDF5 files alone "
+           "(definitions in `studies/ladder.py`). Reference: `finest` (the `weak_breakage_*` "
+           "rows: `weak_breakage_1`).", ""]
+    if missing:
+        out += [f"Missing runs: {', '.join(missing)}.", ""]
+    head = ["rung", "dt [s]", "steps", "CPU [s]", "wall [s]", "speed-up vs finest"]
+    head += [LABELS[k] for k in ("peak_impact_N", "t_peak_impact_s", "stationary_impact_N",
+                                 "retained_mass_kg", "max_elongation_m", "broken_bonds")]
+    head += ["err peak", "err t_peak [s]", "err stationary", "err retained", "err elongation", "err broken"]
+    out += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    finest_cpu = runs["finest"]["m"]["cpu_time_s"] if "finest" in runs else np.nan
+    for _, desc, _, _ in rows:
+        if desc not in runs:
+            continue
+        m, e = runs[desc]["m"], runs[desc]["err"]
+        cells = [desc, fmt(m["dt_s"], 3), str(m["steps"]), fmt(m["cpu_time_s"], 4), fmt(m["wall_time_s"], 4),
+                 fmt(finest_cpu / m["cpu_time_s"], 3)]
+        cells += [fmt(m[k]) for k in ("peak_impact_N", "t_peak_impact_s", "stationary_impact_N",
+                                      "retained_mass_kg", "max_elongation_m", "broken_bonds")]
+        if e:
+            cells += [f"{100 * e[k]:.2f} %" for k in ("peak_impact_N",)] + [fmt(e["t_peak_impact_s"], 3)]
+            cells += [f"{100 * e[k]:.2f} %" for k in ("stationary_impact_N", "retained_mass_kg", "max_elongation_m")]
+            cells += [fmt(e["broken_bonds"])]
+        else:
+            cells += ["n/a"] * 6
+        out.append("| " + " | ".join(cells) + " |")
+    if "base_noise" in runs and "base" in runs:
+        n = errors(runs["base_noise"]["m"], runs["base"]["m"])
+        out += ["", f"Scatter (`base_noise` against `base`, a 1 % change of the step): peak "
+                f"{100 * n['peak_impact_N']:.2f} %, stationary {100 * n['stationary_impact_N']:.2f} %, "
+                f"retained {100 * n['retained_mass_kg']:.3f} %, elongation {100 * n['max_elongation_m']:.2f} %: "
+                "differences of that size are this flow's sensitivity, not a setting's error."]
+    pts = [(r["m"]["cpu_time_s"], r["err"]["design"], d) for d, r in runs.items()
+           if r["err"] and d != "finest" and knob_of(d) != "weak_breakage"]
+    if pts:
+        front = pareto([(c, e) for c, e, _ in pts])
+        out += ["", "Pareto front (CPU time, max of peak-force and retained-mass error): "
+                + ", ".join(f"{pts[i][2]} ({fmt(pts[i][0], 3)} s, {100 * pts[i][1]:.2f} %)" for i in front) + "."]
+        within = [(c, d) for c, e, d in pts if e <= 0.05]
+        if within and "finest" in runs:
+            c, d = min(within)
+            out += ["", f"Cheapest rung within 5 % of the finest run on peak force and retained mass: "
+                    f"**{d}**, {fmt(c, 3)} s CPU, {fmt(finest_cpu / c, 3)}x faster than the finest."]
+    out += ["", "## Figures", ""] + [f"- `{os.path.relpath(p, out_dir)}`" for p in written]
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("study_dir")
+    ap.add_argument("results_dir")
+    a = ap.parse_args(argv)
+    res = summarize_ladder(a.study_dir, a.results_dir)
+    print(res["summary"])
+    for p in res["figures"]:
+        print(p)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,27 @@
+#!/bin/bash
+# Run (or resume) one study: the rows of its table without a complete HDF5 file, then its summary.
+#   studies/run_study.sh <name> [jobs=2] [table=params.table]
+# Results, logs and summary.md go to studies/<name>/results/.
+set -euo pipefail
+name=$1; jobs=${2:-2}; table_name=${3:-params.table}
+repo=$(cd "$(dirname "$0")/.." && pwd)
+study=$repo/studies/$name
+[ -d "$study" ] || { echo "no study folder $study" >&2; exit 2; }
+if [ "$name" = group3_cables ] && [ "$table_name" = params.table ]; then
+  table=$repo/yade_scripts/cable_load_test.table; script=$repo/yade_scripts/cable_load_test.py
+else
+  table=$study/$table_name; script=$repo/yade_scripts/debris_impact.py
+fi
+mkdir -p "$study/results" && cd "$study/results"
+if lines=$(/usr/bin/python3 -m studies.pending "$study" . --table "$table"); then
+  start=$(date +%s)
+  yade-batch -j "$jobs" --log '@.log' -l "$lines" "$table" "$script"
+  echo "[run_study] $name: lines $lines in $(( $(date +%s) - start )) s with $jobs job(s) at once"
+else
+  echo "[run_study] $name: every row has its results"
+fi
+if [ "$name" = accuracy_cost ]; then
+  /usr/bin/python3 -m studies.ladder "$study" .
+else
+  /usr/bin/python3 -m studies.summarize "$study" . --table "$table"
+fi
