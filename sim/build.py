@@ -12,6 +12,7 @@ Engine order (each addressed by its label, never by position):
 """
 import math
 import os
+import shutil
 import tempfile
 import time
 import warnings
@@ -50,6 +51,7 @@ class Built:
     debris_radii_m: object = None
     wall_before_resume_s: float = 0.0
     cpu_before_resume_s: float = 0.0
+    resumed_at_s: float = None
     coupling: object = None
     watchdog: object = None
     started_wall: float = 0.0
@@ -299,6 +301,35 @@ def _check_output_folder(scene):
                              "does not exist or is not writable")
 
 
+# what a run writes, upper bounds: a report's series rows (all reporters of a barrier scene
+# with debris and fluid write about 40 values), a snapshot's per-body arrays, a checkpoint
+BYTES_PER_REPORT = 100 * 8
+BYTES_PER_BODY_SNAPSHOT = 10 * 8
+BYTES_PER_BODY_CHECKPOINT = 2000
+
+
+def expected_output_bytes(scene, bodies):
+    """An upper estimate of the HDF5 file and checkpoints a run will write."""
+    reports = scene.run.end_time_s / scene.outputs.report_interval_s
+    snapshots = 1 + (scene.run.end_time_s / scene.outputs.snapshot_interval_s
+                     if scene.outputs.snapshot_interval_s > 0 else 0)
+    checkpoints = 2 if scene.run.checkpoint_interval_s > 0 else 1     # the old one is replaced
+    return (reports * BYTES_PER_REPORT + snapshots * bodies * BYTES_PER_BODY_SNAPSHOT
+            + checkpoints * bodies * BYTES_PER_BODY_CHECKPOINT)
+
+
+def _check_free_space(scene, bodies):
+    """Refuse a run whose output will not fit on its disk (known before the first step)."""
+    folder = os.path.dirname(os.path.abspath(scene.outputs.h5_path))
+    need = expected_output_bytes(scene, bodies)
+    free = shutil.disk_usage(folder).free
+    if free < need:
+        raise ParameterError(f"outputs.h5_path={scene.outputs.h5_path!r}: {free / 1e6:.3g} MB free in "
+                             f"{folder!r}, the run writes up to about {need / 1e6:.3g} MB "
+                             f"({bodies} bodies, {scene.run.end_time_s:g} s reported every "
+                             f"{scene.outputs.report_interval_s:g} s)")
+
+
 def build(scene, reporters=None):
     """Reset ``O`` and fill it from ``scene``; return the Built handles."""
     from yade import (O, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, InsertionSortCollider,
@@ -345,6 +376,7 @@ def build(scene, reporters=None):
                                 iterPeriod=scene.coupling.interval_steps, initRun=True,
                                 label="fluid_coupling"))  # at step 0 too: no interval without fluid
     if scene.outputs.h5_path:
+        _check_free_space(scene, len(O.bodies))
         built.writer = H5Writer(scene.outputs.h5_path, scene.to_json(), scene.outputs.flush_interval_wall_s)
         built.writer.set_attr("dt_s", built.dt_s)
         built.writer.set_attr("dt_limit_s", built.dt_limit_s)

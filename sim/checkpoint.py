@@ -59,7 +59,11 @@ def save_checkpoint(built):
 
 def _truncate_h5(writer, time_s, dt_s):
     """Remove every report and snapshot written after ``time_s``."""
-    f = writer.file
+    with writer.open() as f:
+        _truncate_open_h5(f, time_s, dt_s)
+
+
+def _truncate_open_h5(f, time_s, dt_s):
     for group in list(f.get("series", {})):
         g = f["series"][group]
         keep = int(np.count_nonzero(g["time_s"][:, 0] <= time_s + 0.5 * dt_s))
@@ -76,6 +80,10 @@ def resume(scene, reporters=None):
     from .build import build
     from .bulk import BodyTable
     from .output import H5Writer
+    if scene.fluid is not None:
+        from .validate import ParameterError
+        raise ParameterError("resume: a coupled (fluid) run cannot be resumed yet: the fluid "
+                             "solver's fields are not checkpointed; run it again from the start")
     scene_path, state_path = paths(scene)
     with open(state_path, "rb") as f:
         state = pickle.load(f)
@@ -93,6 +101,7 @@ def resume(scene, reporters=None):
     built.dispatcher.writer = built.writer
     _truncate_h5(built.writer, state["time_s"], O.dt)
     built.wall_before_resume_s = state["wall_s"]
+    built.resumed_at_s = state["time_s"]
     built.cpu_before_resume_s = state.get("cpu_s", 0.0)
     if built.bond_reader is not None:
         reader = built.bond_reader

@@ -43,7 +43,8 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 snapshot_interval_s=0.25, out_dir=".", tag="",
                 fluid="dry", cell_size_m=0.15, coupling_interval_steps=100, drag_law="koch_hill",
                 porosity_method="divided", buoyancy_model="archimedes", fluid_max_co=0.5,
-                surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100)
+                surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
+                checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False)
 PRESETS = {
     "paper": {},
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
@@ -106,8 +107,10 @@ def scene_from_params(p):
                       max_impact_speed_m_s=p["max_impact_speed_m_s"]),
         walls=Walls(material=wall_material), fluid=fluid, coupling=coupling,
         outputs=Outputs(h5_path=f"{p['out_dir']}/{name}.h5", report_interval_s=p["report_interval_s"],
-                        snapshot_interval_s=p["snapshot_interval_s"]),
-        run=RunControl(end_time_s=p["end_time_s"], dt_s=p["dt_s"], dt_safety=p["dt_safety"]))
+                        snapshot_interval_s=p["snapshot_interval_s"],
+                        flush_interval_wall_s=p["flush_interval_wall_s"]),
+        run=RunControl(end_time_s=p["end_time_s"], dt_s=p["dt_s"], dt_safety=p["dt_safety"],
+                       checkpoint_interval_s=p["checkpoint_interval_s"]))
 
 
 def expected_cost_s(grains, nodes, steps, particle_steps_per_s=1.0e6):

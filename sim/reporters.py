@@ -149,7 +149,7 @@ class BondForceReporter(Reporter):
         mid = placed.net.bond_midpoints_m()[idx[k]] if k >= 0 else np.full(3, np.nan)
         writer.append(g, "max_bond_position_m", mid, "m")
         writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
-        writer.file[f"series/{g}"].attrs["components"] = ",".join(COMPONENTS)
+        writer.set_attr("components", ",".join(COMPONENTS), f"series/{g}")
 
 
 class NetDeformationReporter(Reporter):
@@ -193,6 +193,7 @@ class Dispatcher:
             self.reporters[k].report(state, self.writer)
             self.next_due_s[k] = t + self.reporters[k].interval_s
         self.reports += 1
+        self.writer.maybe_flush()       # after whole reports only: every series equally long
 
     def finish(self):
         state = State(self.built)
@@ -264,10 +265,11 @@ class DebrisReporter(Reporter):
         speed = np.linalg.norm(vel, axis=1)
         writer.append(g, "max_speed_m_s", float(speed.max()) if len(idx) else 0.0, "m/s")
         writer.append(g, "kinetic_energy_J", float(0.5 * np.sum(m * speed**2)), "J")
-        writer.file[f"series/{g}"].attrs["initial_mass_kg"] = acc.initial_mass_kg
+        writer.set_attr("initial_mass_kg", acc.initial_mass_kg, f"series/{g}")
         if built.scene.channel is not None:
             theta = np.radians(built.scene.channel.slope_deg)
-            writer.file[f"series/{g}"].attrs["F_T_N"] = acc.initial_mass_kg * 9.81 * np.sin(theta)
+            g_m_s2 = float(np.linalg.norm(built.scene.gravity_m_s2))
+            writer.set_attr("F_T_N", acc.initial_mass_kg * g_m_s2 * np.sin(theta), f"series/{g}")
 
 
 class FluidReporter(Reporter):

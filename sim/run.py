@@ -2,6 +2,7 @@
 import math
 import sys
 import resource
+import signal
 import time
 
 from .params import max_steps
@@ -42,10 +43,28 @@ def cpu_s():
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
+# the run hands control back to Python every POLL_STEPS steps (no cost to measure): a SIGTERM
+# is acted on there, between two steps
+POLL_STEPS = 500
+
+
+class Terminated(RuntimeError):
+    """The run stopped on SIGTERM after writing its checkpoint and closing its file."""
+
+
+def _catch_sigterm(signals):
+    """Record SIGTERM instead of dying; returns the previous handler (None off the main thread)."""
+    try:
+        return signal.signal(signal.SIGTERM, lambda signum, frame: signals.append(signum))
+    except ValueError:
+        return None
+
+
 def run(built, end_time_s=None, progress=True):
     """Advance ``O`` to ``end_time_s`` (the scene's by default), or until the static check
     pauses it, writing a checkpoint every ``run.checkpoint_interval_s`` between steps (never
-    inside one); report the final state and close the HDF5 file."""
+    inside one); report the final state and close the HDF5 file. On SIGTERM: checkpoint,
+    file closed, ``Terminated`` raised."""
     from yade import O
     import __main__
     from .checkpoint import save_checkpoint
@@ -57,14 +76,18 @@ def run(built, end_time_s=None, progress=True):
     cap = max_steps()
     if cap is not None:
         steps = min(steps, cap)
-    chunk = steps
+    ckpt_every = 0
     if scene.run.checkpoint_interval_s > 0:
-        chunk = max(1, int(round(scene.run.checkpoint_interval_s / O.dt)))
+        ckpt_every = max(1, int(round(scene.run.checkpoint_interval_s / O.dt)))
     t0, cpu0 = time.time(), cpu_s()
     done = 0
+    signals = []
+    previous = _catch_sigterm(signals)
     try:
         while done < steps and not built.static_reached:
-            n = min(chunk, steps - done)
+            n = min(POLL_STEPS, steps - done)
+            if ckpt_every:
+                n = min(n, ckpt_every - done % ckpt_every)
             iter0 = O.iter
             O.run(n, True)
             done += O.iter - iter0
@@ -74,14 +97,25 @@ def run(built, end_time_s=None, progress=True):
                 if built.writer is not None:
                     save_checkpoint(built)        # the state it stopped in, for a post-mortem
                 raise built.watchdog.error
-            if scene.run.checkpoint_interval_s > 0 and done < steps and not built.static_reached:
+            if signals:
+                if built.writer is not None:
+                    save_checkpoint(built)
+                raise Terminated(f"SIGTERM at t = {O.time:.6g} s (step {O.iter}): stopped between steps; "
+                                 + (f"checkpoint and {scene.outputs.h5_path} written, continue with "
+                                    "sim.checkpoint.resume(scene)" if built.writer is not None else "nothing saved"))
+            if ckpt_every and done % ckpt_every == 0 and done < steps and not built.static_reached:
                 save_checkpoint(built)
     except BaseException:
         if built.coupling is not None:
             built.coupling.client.kill()
         if built.writer is not None:
             built.writer.close()   # intact up to the last report
+            if built.writer.error is not None:   # YADE reports it as "PyRunner error."
+                raise built.writer.error from None
         raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     if built.coupling is not None:
         built.coupling.stop()
     wall = time.time() - t0 + built.wall_before_resume_s

@@ -1,7 +1,7 @@
 """The accuracy-cost study (``studies/accuracy_cost``): each rung's error against the finest
 run and its cost, a table (``summary.md``) and a figure of error against CPU time.
 
-    /usr/bin/python3 -m studies.ladder studies/accuracy_cost RESULTS_DIR
+    /usr/bin/python3 -m studies.ladder studies/accuracy_cost RESULTS_DIR [--table smoke.table]
 
 Rows are named ``<knob>_<value>`` (the table's ``description``); ``finest`` is the reference
 of every row except the ``weak_breakage_*`` rows, whose reference is ``weak_breakage_1`` (a
@@ -67,8 +67,8 @@ def pareto(points):
     return sorted(keep, key=lambda i: points[i][0])
 
 
-def load(study_dir, results_dir):
-    rows = R.study_rows(study_dir)
+def load(study_dir, results_dir, table=None):
+    rows = R.study_rows(study_dir, table)
     out, missing = {}, []
     for line, desc, p, stem in rows:
         path = R.find_h5(stem, [results_dir])
@@ -86,10 +86,12 @@ def load(study_dir, results_dir):
     return rows, out, missing
 
 
-def summarize_ladder(study_dir, results_dir):
+def summarize_ladder(study_dir, results_dir, table=None):
     study_dir = os.path.abspath(study_dir)
     results_dir = results_dir if os.path.isabs(results_dir) else os.path.join(study_dir, results_dir)
-    rows, runs, missing = load(study_dir, results_dir)
+    if table and not os.path.isabs(table):
+        table = os.path.join(study_dir, table)
+    rows, runs, missing = load(study_dir, results_dir, table)
     for desc, r in runs.items():
         ref = runs.get(reference_of(desc))
         r["err"] = errors(r["m"], ref["m"]) if ref else None
@@ -191,8 +193,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("study_dir")
     ap.add_argument("results_dir")
+    ap.add_argument("--table")
     a = ap.parse_args(argv)
-    res = summarize_ladder(a.study_dir, a.results_dir)
+    res = summarize_ladder(a.study_dir, a.results_dir, a.table)
     print(res["summary"])
     for p in res["figures"]:
         print(p)

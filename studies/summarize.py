@@ -509,7 +509,7 @@ def summarize(study_dir, results_dir, table=None, extra_dirs=(), per_run=False):
     name, info = R.study_info(study_dir)
     if info["kind"] == "accuracy_cost":
         from .ladder import summarize_ladder
-        return summarize_ladder(study_dir, results_dir)
+        return summarize_ladder(study_dir, results_dir, table)
     out_dir = results_dir if os.path.isabs(results_dir) else os.path.join(study_dir, results_dir)
     os.makedirs(out_dir, exist_ok=True)
     table = os.path.join(study_dir, table) if table and not os.path.isabs(table) else (table or R.default_table(study_dir))

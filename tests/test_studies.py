@@ -79,8 +79,50 @@ def test_tables_set_the_study_parameters():
     bt = rows("barrier_types")
     assert [p["barrier_type"] for p in bt] == ["I", "II", "III"]
     assert {p["barrier_height_m"] for p in bt} == {0.53} and {p["solid_fraction"] for p in bt} == {0.2373}
-    assert {p["preset"] for n in ("group1_slope", "group2_solid_fraction", "failure_strength",
-                                   "failure_stiffness", "barrier_types") for p in rows(n)} == {"quick"}
+    assert {p["preset"] for p in rows("group1_slope")} == {"quick"}   # 3 s is too short at 20 deg
+    assert {p["preset"] for n in ("group2_solid_fraction", "failure_strength", "failure_stiffness",
+                                   "barrier_types") for p in rows(n)} == {"study"}
+    ac = {desc: p for _, desc, p, _ in R.study_rows(os.path.join(STUDIES_DIR, "accuracy_cost"))}
+    assert ac["finest"]["dt_s"] == 5e-7 and {p["preset"] for p in ac.values()} == {"reference"}
+    # the coupling interval is held near 1e-4 s of simulated time where the step changes
+    assert ac["finest"]["coupling_interval_steps"] * ac["finest"]["dt_s"] == pytest.approx(1e-4)
+
+
+# ---------------------------------------------------------------------------------------
+# accuracy-cost ladder
+
+def test_ladder_errors_and_pareto_front():
+    from studies.ladder import errors, knob_of, pareto, reference_of
+    ref = dict(peak_impact_N=100.0, stationary_impact_N=50.0, retained_mass_kg=10.0,
+               max_elongation_m=0.1, t_peak_impact_s=1.0, broken_bonds=0)
+    m = dict(ref, peak_impact_N=103.0, retained_mass_kg=9.0, t_peak_impact_s=1.02, broken_bonds=2)
+    e = errors(m, ref)
+    assert e["peak_impact_N"] == pytest.approx(0.03) and e["retained_mass_kg"] == pytest.approx(0.1)
+    assert e["design"] == pytest.approx(0.1) and e["broken_bonds"] == 2
+    assert e["t_peak_impact_s"] == pytest.approx(0.02)
+    # (cost, error): (3, 0.2) is beaten by (2, 0.1); ties on both kept
+    assert pareto([(1, 0.5), (2, 0.1), (3, 0.2), (4, 0.01), (4, 0.01)]) in ([0, 1, 3, 4], [0, 1, 4, 3])
+    assert knob_of("dt_safety_0.2") == "dt_safety" and knob_of("weak_breakage_10") == "weak_breakage"
+    assert knob_of("base_noise") == "base" and reference_of("weak_breakage_100") == "weak_breakage_1"
+    with pytest.raises(ValueError):
+        knob_of("unknown_knob")
+
+
+def test_accuracy_cost_smoke_pipeline(tmp_path):
+    pytest.importorskip("yade")
+    study = os.path.join(STUDIES_DIR, "accuracy_cost")
+    table = os.path.join(study, "smoke.table")
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    for line, desc, p, stem in R.study_rows(study, table):
+        env["YADE_BATCH"] = f"{table}:{line}"
+        out = subprocess.run(["yade", "-n", "-x", os.path.join(R.REPO, "yade_scripts", "debris_impact.py")],
+                             cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    subprocess.run(["/usr/bin/python3", "-m", "studies.ladder", study, str(tmp_path), "--table", "smoke.table"],
+                   cwd=R.REPO, check=True, capture_output=True, timeout=300)
+    md = (tmp_path / "summary.md").read_text()
+    assert "| finest |" in md and "| dt_safety_0.5 |" in md and "Missing" not in md
+    assert (tmp_path / "error_vs_cost.png").stat().st_size > 1000
 
 
 # ---------------------------------------------------------------------------------------
