@@ -1,0 +1,86 @@
+"""Every benchmark, one after the other, into ``bench/results.json`` (the README's numbers).
+
+    make bench        (or /usr/bin/python3 -m bench.run_all [--skip NAME ...])
+
+- dem_overhead: particle-steps per second of the dry pipeline against bare YADE, 1 and 2 threads;
+- coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
+- scaling: DEM cost against the body count, fluid cost against the cell count, exponents;
+- memory: peak resident memory of each preset's coupled scene, solver included;
+- demo: ``make demo`` in a fresh clone with an empty solver cache (the OpenFOAM source
+  download and the solver build included; the apt packages are taken as installed).
+Each part runs in its own process; run on an otherwise idle machine.
+"""
+import argparse
+import datetime
+import json
+import os
+import pathlib
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+BENCH = pathlib.Path(__file__).parent
+REPO = BENCH.parent
+
+
+def machine():
+    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")), "?")
+    mem_kib = next(int(line.split()[1]) for line in open("/proc/meminfo") if line.startswith("MemTotal"))
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True).stdout.strip()
+    return {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "cpu": cpu, "cores": os.cpu_count(), "memory_GiB": round(mem_kib / 2**20, 1),
+            "os": platform.platform(), "python": platform.python_version(), "commit": commit}
+
+
+def _module(name, *args):
+    subprocess.run([sys.executable, "-m", f"bench.{name}", *args], cwd=REPO, check=True,
+                   env=dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1")))
+
+
+def demo():
+    clone = tempfile.mkdtemp(prefix="bench_demo_")
+    cache = tempfile.mkdtemp(prefix="bench_demo_cache_")
+    subprocess.run(["git", "clone", "-q", str(REPO), clone], check=True)
+    t0 = time.time()
+    subprocess.run(["make", "demo"], cwd=clone, check=True, capture_output=True,
+                   env=dict(os.environ, DEBRISFLOW_CACHE=cache))
+    wall = time.time() - t0
+    shutil.rmtree(cache, ignore_errors=True)
+    subprocess.run(["bash", "tools/setup.sh"], cwd=REPO, check=True, capture_output=True)  # .pth back here
+    return {"make_demo_wall_s": wall, "what": "fresh clone, empty solver cache (source download + build), "
+                                              "apt packages already installed"}
+
+
+PARTS = {
+    "dem_overhead": lambda: (_module("dem_overhead"), json.loads((BENCH / "dem_overhead_results.json").read_text()))[1],
+    "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),
+                                json.loads((BENCH / "coupling_results.json").read_text()))[1],
+    "scaling": lambda: (_module("scaling"), json.loads((BENCH / "scaling_results.json").read_text()))[1],
+    "memory": lambda: (_module("memory"), json.loads((BENCH / "memory_results.json").read_text()))[1],
+    "demo": demo,
+}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--skip", nargs="*", default=[], choices=sorted(PARTS))
+    a = ap.parse_args(argv)
+    path = BENCH / "results.json"
+    results = json.loads(path.read_text()) if path.is_file() else {}
+    results["machine"] = machine()
+    for name, part in PARTS.items():
+        if name in a.skip:
+            continue
+        t0 = time.time()
+        print(f"[bench] {name} ...", flush=True)
+        results[name] = part()
+        results[name]["bench_wall_s"] = time.time() - t0
+        path.write_text(json.dumps(results, indent=2))
+    print(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()
