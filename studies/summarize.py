@@ -583,6 +583,10 @@ def render(name, study_dir, table, search, rows, done, missing, claims, written,
     notes = {"quick": "the quick preset halves the lengths with grain sizes kept and keeps the net's wires, so "
                       "the net is relatively 4x stiffer per unit impact area than at paper scale "
                       "(sim/debris_impact.py): forces, deformations and breakage are not the paper's numbers",
+             "study": "the study preset is the quick geometry run for 3 s with the grain-grain and grain-wall "
+                      "Young's moduli x 0.1 (its error against the finest settings is in "
+                      "studies/accuracy_cost); like quick, the net is relatively 4x stiffer per unit impact "
+                      "area than at paper scale",
              "test": "the test preset is a CI-size scene (0.3 m block, 2.4 m channel, 1 s): its numbers check "
                      "the pipeline, not the paper's trends"}
     out += ["", f"Preset(s): {', '.join(presets)}. " + "; ".join(notes[p] for p in presets if p in notes) + "."]
