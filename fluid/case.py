@@ -16,6 +16,8 @@ Boundary kinds (SPEC "Frame"):
     empty       the third direction of a 2-D case
 """
 import math
+import re
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -492,3 +494,29 @@ def write_channel_case(case_dir, channel, fluid=None, *, water_in_block=True, ep
                           channel.gravity_m_s2(), fluid, patches, water_boxes=boxes, epsf=epsf,
                           Ksl=Ksl, Us=Us, end_time_s=end_time_s, n_procs=n_procs,
                           run_blockmesh=run_blockmesh)
+
+
+def restart_case(case_dir, time_s, rel_tol=1e-8):
+    """Make a written case start from its time directory ``time_s`` (a resumed coupled run):
+    time directories after it are removed (written after the DEM checkpoint the run resumes
+    from), ``startFrom latestTime`` is set; returns that directory's time. Raises
+    FileNotFoundError when no directory holds ``time_s``."""
+    case = Path(case_dir)
+    times = {}
+    for d in case.iterdir():
+        try:
+            t = float(d.name)
+        except ValueError:
+            continue
+        if d.is_dir() and t > 0:
+            times[t] = d
+    match = [t for t in times if abs(t - time_s) <= rel_tol * max(abs(time_s), 1e-300)]
+    if not match:
+        raise FileNotFoundError(f"{case}: no fluid time directory at t = {time_s:.10g} s "
+                                f"(present: {sorted(times)}); the fluid was not saved with the checkpoint")
+    for t, d in times.items():
+        if t > match[0]:
+            shutil.rmtree(d)
+    cd = case / "system" / "controlDict"
+    cd.write_text(re.sub(r"^startFrom\s+\w+;", "startFrom       latestTime;", cd.read_text(), flags=re.M))
+    return match[0]

@@ -93,7 +93,7 @@ class FluidClient:
         try:
             srv.bind(path)
             srv.listen(1)
-            self._log = open(self.log_path, "w")
+            self._log = open(self.log_path, "a")      # a resumed run appends
             self.proc = subprocess.Popen(
                 [str(self.solver), "-case", str(self.case_dir), "-coupled", path],
                 stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,

@@ -330,8 +330,9 @@ def _check_free_space(scene, bodies):
                              f"{scene.outputs.report_interval_s:g} s)")
 
 
-def build(scene, reporters=None):
-    """Reset ``O`` and fill it from ``scene``; return the Built handles."""
+def build(scene, reporters=None, fluid_restart_s=None):
+    """Reset ``O`` and fill it from ``scene``; return the Built handles. ``fluid_restart_s``
+    (``sim.checkpoint.resume``): the fluid continues from its fields saved at that time."""
     from yade import (O, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, InsertionSortCollider,
                       NewtonIntegrator, PyRunner)
     import __main__
@@ -370,7 +371,7 @@ def build(scene, reporters=None):
         from .coupled import FluidCoupling
         base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
             tempfile.mkdtemp(prefix="debrisflow_")
-        built.coupling = FluidCoupling(scene, built, base + "_fluid")
+        built.coupling = FluidCoupling(scene, built, base + "_fluid", restart_time_s=fluid_restart_s)
         built.coupling.check_interval()
         engines.append(PyRunner(command="_debrisflow_built.coupling()",
                                 iterPeriod=scene.coupling.interval_steps, initRun=True,

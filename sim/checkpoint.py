@@ -2,7 +2,9 @@
 pickle for the Python side (break log, intact bonds, passed mass, reporter schedule), both
 written between steps, each replaced atomically. A resumed run opens the HDF5 file again,
 drops what was written after the checkpoint, and continues the same series: no gap, no
-duplicate.
+duplicate. A coupled run checkpoints where an exchange is due (``sim.run`` stops only
+there): the solver writes its fields at that time, and a resumed run restarts it from them
+(``fluid.case.restart_case``) with the coupling's own state from the pickle.
 
     built = resume(scene)          # instead of build(scene), with the same scene
     run(built)
@@ -13,7 +15,7 @@ import time
 
 import numpy as np
 
-STATE_VERSION = 1
+STATE_VERSION = 2
 
 
 def paths(scene):
@@ -38,6 +40,9 @@ def _python_state(built):
         d = built.debris
         state["debris"] = {"alive": d.alive.copy(), "passed_mass_kg": d.passed_mass_kg,
                            "passed_count": dict(d.passed_count)}
+    if built.coupling is not None:   # only at an exchange are the solver's fields saved with it
+        at_exchange = O.iter % built.scene.coupling.interval_steps == 0
+        state["coupling"] = built.coupling.checkpoint_state() if at_exchange else None
     if built.dispatcher is not None:
         state["next_due_s"] = list(built.dispatcher.next_due_s)
         state["snapshot_counts"] = [getattr(r, "count", None) for r in built.dispatcher.reporters]
@@ -74,24 +79,40 @@ def _truncate_open_h5(f, time_s, dt_s):
             del f["snapshots"][snap]
 
 
+def reload(built):
+    """Continue from the checkpoint just written exactly as a resumed run does, in place.
+
+    YADE saves only the real contacts: a loaded scene's collider re-creates the potential ones
+    in another order, and sums of contact forces then round differently (5e-14 m after 2,000
+    steps, growing chaotically). A DEM-only run reloads its own checkpoint at once, so that a
+    run resumed from it later is the same run to the bit."""
+    import __main__
+    keep = {k: getattr(built, k) for k in ("wall_before_resume_s", "cpu_before_resume_s",
+                                           "started_wall", "started_cpu_s", "resumed_at_s")}
+    fresh = resume(built.scene, reporters=built.dispatcher.reporters if built.dispatcher is not None else None)
+    built.__dict__.update(fresh.__dict__)
+    built.__dict__.update(keep)
+    __main__._debrisflow_built = built
+
+
 def resume(scene, reporters=None):
     """Rebuild the Python handles for ``scene``, then load its checkpoint into ``O``."""
     from yade import O
     from .build import build
     from .bulk import BodyTable
     from .output import H5Writer
-    if scene.fluid is not None:
-        from .validate import ParameterError
-        raise ParameterError("resume: a coupled (fluid) run cannot be resumed yet: the fluid "
-                             "solver's fields are not checkpointed; run it again from the start")
     scene_path, state_path = paths(scene)
     with open(state_path, "rb") as f:
         state = pickle.load(f)
     if state["version"] != STATE_VERSION or state["scene"] != scene.to_json():
         raise ValueError(f"{state_path}: checkpoint of another scene or version; not resumed")
+    if scene.fluid is not None and state.get("coupling") is None:
+        raise ValueError(f"{state_path}: written between two exchanges (a stopped run's post-mortem): "
+                         "a coupled run resumes only from a checkpoint at an exchange")
     h5_path = scene.outputs.h5_path
     os.replace(h5_path, h5_path + ".resume")          # build() would truncate the file
-    built = build(scene, reporters=reporters)
+    built = build(scene, reporters=reporters,
+                  fluid_restart_s=state["time_s"] if scene.fluid is not None else None)
     built.writer.close()
     os.replace(h5_path + ".resume", h5_path)
     O.load(scene_path)
@@ -114,6 +135,11 @@ def resume(scene, reporters=None):
         b.checks, b.bond_reads = s["checks"], s["bond_reads"]
         b._last_iter, b._last_u, b._last_sigma, b._last_tau = (s["last_iter"], s["last_u"],
                                                                s["last_sigma"], s["last_tau"])
+    if built.coupling is not None:
+        built.coupling.restore(state["coupling"])
+        if abs(built.coupling.client.time_s - O.time) > 1e-9 * max(O.time, 1.0):
+            raise ValueError(f"resume: the fluid restarted at t = {built.coupling.client.time_s!r} s, "
+                             f"the DEM checkpoint is at t = {O.time!r} s")
     if built.debris is not None:
         d, s = built.debris, state["debris"]
         d.alive, d.passed_mass_kg, d.passed_count = s["alive"], s["passed_mass_kg"], s["passed_count"]

@@ -74,15 +74,20 @@ class Coupling:
 class FluidCoupling:
     """Owns the solver process and the exchange; called by the ``fluid_coupling`` engine."""
 
-    def __init__(self, scene, built, case_dir):
+    def __init__(self, scene, built, case_dir, restart_time_s=None):
+        """``restart_time_s``: continue the case already in ``case_dir`` from its fields
+        written at that time (a resumed run), instead of starting from t = 0."""
         from yade import O
         from coupling.mapping import BoxMesh
+        from fluid.case import restart_case
         from fluid.client import FluidClient
         self.scene = scene
         self.built = built
         self.spec = scene.fluid
         self.settings = scene.coupling
         self.case = FLUID_DOMAINS.get(self.settings.domain)(case_dir, scene.channel, self.spec)
+        if restart_time_s is not None:
+            restart_case(case_dir, restart_time_s)
         self.mesh = BoxMesh.from_case(self.case)
         ids = [built.debris.ids] + ([built.placed.body_ids] if built.placed is not None else [])
         self.all_ids = np.sort(np.concatenate(ids))
@@ -100,6 +105,16 @@ class FluidCoupling:
         self.error = None
         self.exchanges = 0
         self.wall = {"gather_s": 0.0, "exchange_s": 0.0, "fluid_s": 0.0}
+        self.write_fields_at_iter = None    # the exchange that ends there writes the fluid's fields
+
+    def checkpoint_state(self):
+        """What the next exchange needs besides the solver's fields (written at the same time)."""
+        return {"u_f": self.u_f, "alpha": self.alpha, "grad_p": self.grad_p,
+                "exchanges": self.exchanges, "wall": dict(self.wall)}
+
+    def restore(self, state):
+        self.u_f, self.alpha, self.grad_p = state["u_f"], state["alpha"], state["grad_p"]
+        self.exchanges, self.wall = state["exchanges"], dict(state["wall"])
 
     def case_alpha(self):
         """The initial water fraction per cell, as the case writer set it."""
@@ -149,8 +164,9 @@ class FluidCoupling:
                                   grad_p_Pa_m=self.grad_p, drag=self.settings.drag,
                                   porosity=self.settings.porosity, buoyancy=self.settings.buoyancy)
             t2 = time.perf_counter()
+            write = self.write_fields_at_iter == O.iter + self.settings.interval_steps
             self.state = self.client.step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
-                                          ex.u_s_m_s, set_epsf=self.exchanges == 0)
+                                          ex.u_s_m_s, set_epsf=self.exchanges == 0, write=write)
             t3 = time.perf_counter()
             force = ex.drag_N + ex.buoyancy_N
             for k, i in enumerate(ids):

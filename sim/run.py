@@ -60,6 +60,25 @@ def _catch_sigterm(signals):
         return None
 
 
+def _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint):
+    """Write the checkpoint a SIGTERM leaves, and say which one a resume continues from.
+    A DEM-only run with periodic checkpoints keeps its last one: resumed from it, the run is
+    the uninterrupted run to the bit (``sim.checkpoint.reload``)."""
+    from yade import O
+    if built.writer is None:
+        return "nothing saved (the scene has no output file)"
+    if ckpt_every and built.coupling is None and O.iter >= ckpt_every:
+        built.writer.flush()
+        return (f"{built.scene.outputs.h5_path} written; sim.checkpoint.resume(scene) continues from the "
+                f"last periodic checkpoint (step {O.iter - O.iter % ckpt_every})")
+    if O.iter % unit:
+        return "no checkpoint written (not at an exchange)"
+    if built.coupling is not None:
+        built.coupling.client.stop(write=True)     # the solver's fields at this time
+    save_checkpoint(built)
+    return f"checkpoint and {built.scene.outputs.h5_path} written, continue with sim.checkpoint.resume(scene)"
+
+
 def run(built, end_time_s=None, progress=True):
     """Advance ``O`` to ``end_time_s`` (the scene's by default), or until the static check
     pauses it, writing a checkpoint every ``run.checkpoint_interval_s`` between steps (never
@@ -67,7 +86,7 @@ def run(built, end_time_s=None, progress=True):
     file closed, ``Terminated`` raised."""
     from yade import O
     import __main__
-    from .checkpoint import save_checkpoint
+    from .checkpoint import reload, save_checkpoint
     scene = built.scene
     end = scene.run.end_time_s if end_time_s is None else end_time_s
     __main__._debrisflow_progress = Progress(end, built.static_check)
@@ -76,18 +95,24 @@ def run(built, end_time_s=None, progress=True):
     cap = max_steps()
     if cap is not None:
         steps = min(steps, cap)
+    # a coupled run stops only where an exchange is due (the fluid then stands at the DEM's
+    # time), so that a checkpoint there holds both
+    unit = built.scene.coupling.interval_steps if built.coupling is not None else 1
+    poll = unit * max(1, math.ceil(POLL_STEPS / unit))
     ckpt_every = 0
     if scene.run.checkpoint_interval_s > 0:
-        ckpt_every = max(1, int(round(scene.run.checkpoint_interval_s / O.dt)))
+        ckpt_every = unit * max(1, int(round(scene.run.checkpoint_interval_s / O.dt / unit)))
     t0, cpu0 = time.time(), cpu_s()
     done = 0
     signals = []
     previous = _catch_sigterm(signals)
     try:
         while done < steps and not built.static_reached:
-            n = min(POLL_STEPS, steps - done)
+            n = min(poll - O.iter % poll, steps - done)
             if ckpt_every:
-                n = min(n, ckpt_every - done % ckpt_every)
+                n = min(n, ckpt_every - O.iter % ckpt_every)
+                if built.coupling is not None and (O.iter + n) % ckpt_every == 0:
+                    built.coupling.write_fields_at_iter = O.iter + n
             iter0 = O.iter
             O.run(n, True)
             done += O.iter - iter0
@@ -98,13 +123,12 @@ def run(built, end_time_s=None, progress=True):
                     save_checkpoint(built)        # the state it stopped in, for a post-mortem
                 raise built.watchdog.error
             if signals:
-                if built.writer is not None:
-                    save_checkpoint(built)
                 raise Terminated(f"SIGTERM at t = {O.time:.6g} s (step {O.iter}): stopped between steps; "
-                                 + (f"checkpoint and {scene.outputs.h5_path} written, continue with "
-                                    "sim.checkpoint.resume(scene)" if built.writer is not None else "nothing saved"))
-            if ckpt_every and done % ckpt_every == 0 and done < steps and not built.static_reached:
+                                 + _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint))
+            if ckpt_every and O.iter % ckpt_every == 0 and done < steps and not built.static_reached:
                 save_checkpoint(built)
+                if built.coupling is None:
+                    reload(built)
     except BaseException:
         if built.coupling is not None:
             built.coupling.client.kill()

@@ -81,50 +81,54 @@ def assert_intact(s):
         "gap or duplicate in the report times"
 
 
+CHECKPOINT_S = 0.1
+
+
+def assert_same_run(a, b, n=None):
+    """Series equal to the bit (the first ``n`` reports, or all); wall-clock series excepted."""
+    for name, values in a.items():
+        if "/" in name and not name.split("/")[1].startswith("wall_"):
+            np.testing.assert_array_equal(values[:n], b[name][:n], err_msg=name)
+
+
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     folder = str(tmp_path_factory.mktemp("uninterrupted"))
-    assert start(folder).wait(timeout=600) == 0
+    assert start(folder, checkpoint_interval_s=CHECKPOINT_S).wait(timeout=600) == 0
     return series(h5_of(folder))
 
 
-def test_sigterm_writes_a_checkpoint_and_the_resumed_run_completes_the_series(tmp_path, uninterrupted):
+def test_sigterm_stops_with_a_readable_file_and_the_resumed_run_is_the_same_run(tmp_path, uninterrupted):
+    """SIGTERM: the run stops between two steps within POLL_STEPS, flushes its file and keeps
+    its last periodic checkpoint; resumed from it, the run ends as the uninterrupted run, to
+    the bit (one thread both times), with no gap or duplicate in the series."""
     folder = str(tmp_path)
-    proc = start(folder)
-    wait_for_report(folder, 0.3)
+    proc = start(folder, checkpoint_interval_s=CHECKPOINT_S)
+    wait_for_report(folder, 0.35)
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=60) != 0
     log = open(os.path.join(folder, "run.log")).read()
-    assert "SIGTERM at t =" in log and "sim.checkpoint.resume" in log
+    assert "SIGTERM at t =" in log and "last periodic checkpoint" in log
     path = h5_of(folder)
     stopped = series(path)
     assert_intact(stopped)
-    t_stop = stopped["debris/time_s"][-1, 0]
-    assert 0.3 <= t_stop < 0.8
-    n = len(stopped["debris/time_s"])
-    # up to the signal it is the uninterrupted run, to the bit
-    for name, values in stopped.items():
-        if "/" in name:
-            np.testing.assert_array_equal(values, uninterrupted[name][:n], err_msg=name)
-    assert start(folder, resume=True).wait(timeout=600) == 0
+    assert 0.35 <= stopped["debris/time_s"][-1, 0] < 0.8
+    assert_same_run(stopped, uninterrupted, len(stopped["debris/time_s"]))
+    assert start(folder, checkpoint_interval_s=CHECKPOINT_S, resume=True).wait(timeout=600) == 0
     assert "resumed from" in open(os.path.join(folder, "run.log")).read()
     resumed = series(path)
     assert_intact(resumed)
     assert len(resumed["debris/time_s"]) == len(uninterrupted["debris/time_s"])
-    for name, values in resumed.items():
-        if "/" in name:
-            np.testing.assert_array_equal(values[:n], uninterrupted[name][:n], err_msg=name)
-    # after the checkpoint YADE's collider rebuilds its contact order on load, so sums of
-    # contact forces round differently: mass bookkeeping is exact, the flow a close twin
-    np.testing.assert_allclose(resumed["debris/retained_mass_kg"][-1] + resumed["debris/passed_mass_kg"][-1]
-                               + resumed["debris/in_flight_mass_kg"][-1],
-                               uninterrupted["initial_mass_kg"], rtol=1e-12)
+    assert_same_run(resumed, uninterrupted)
 
 
 @pytest.mark.parametrize("kill_after_s", [0.25, 0.45])
-def test_sigkill_leaves_a_readable_file_with_every_flushed_report(tmp_path, kill_after_s):
+def test_sigkill_leaves_a_readable_file_and_the_resumed_run_is_the_same_run(tmp_path, uninterrupted, kill_after_s):
+    """SIGKILL: nothing runs at the kill, yet the file opens with every report flushed before
+    it (the file is closed between writes); resumed from the last periodic checkpoint, the
+    run ends as the uninterrupted run, to the bit."""
     folder = str(tmp_path)
-    proc = start(folder, checkpoint_interval_s=0.1)
+    proc = start(folder, checkpoint_interval_s=CHECKPOINT_S)
     seen = wait_for_report(folder, kill_after_s)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=30)
@@ -132,10 +136,46 @@ def test_sigkill_leaves_a_readable_file_with_every_flushed_report(tmp_path, kill
     killed = series(path)
     assert_intact(killed)
     assert killed["debris/time_s"][-1, 0] >= seen     # a flushed report is never lost
-    assert start(folder, checkpoint_interval_s=0.1, resume=True).wait(timeout=600) == 0
+    assert start(folder, checkpoint_interval_s=CHECKPOINT_S, resume=True).wait(timeout=600) == 0
     resumed = series(path)
     assert_intact(resumed)
-    assert resumed["debris/time_s"][-1, 0] == pytest.approx(0.8, abs=REPORT_S)
+    assert_same_run(resumed, uninterrupted)
+
+
+def test_coupled_run_resumes_from_the_solver_fields_saved_with_its_checkpoint(tmp_path):
+    """A coupled run (test preset, water and air) stopped by SIGTERM stops where an exchange
+    is due, has the solver write its fields there and checkpoints; the resumed run restarts
+    the solver from those fields. The DEM is not reloaded in place here, so the resumed run
+    is a close twin, not the same bits: the first 10 ms after the checkpoint agree to 1e-9
+    (grain kinetic energy, water volumes up- and downstream; a solver restarted from other
+    fields would differ at once, at O(1)), the water volume and the grains' mass are
+    conserved exactly across the restart, and the series has no gap or duplicate."""
+    whole, parts = str(tmp_path / "whole"), str(tmp_path / "parts")
+    os.makedirs(whole)
+    os.makedirs(parts)
+    row = dict(fluid="mixture", end_time_s=0.6)
+    assert start(whole, **row).wait(timeout=600) == 0
+    proc = start(parts, **row)
+    wait_for_report(parts, 0.25)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) != 0
+    log = open(os.path.join(parts, "run.log")).read()
+    assert "SIGTERM at t =" in log and "checkpoint and" in log
+    t_ckpt = series(h5_of(parts))["debris/time_s"][-1, 0]
+    assert start(parts, resume=True, **row).wait(timeout=600) == 0
+    a, b = series(h5_of(whole)), series(h5_of(parts))
+    assert_intact(b)
+    t = a["debris/time_s"][:, 0]
+    np.testing.assert_array_equal(b["debris/time_s"][:, 0], t)
+    n = int(np.count_nonzero(t <= t_ckpt))
+    assert_same_run(b, a, n)
+    soon = (t > t_ckpt) & (t < t_ckpt + 0.01)
+    for name in ("debris/kinetic_energy_J", "fluid/water_upstream_m3", "fluid/water_downstream_m3"):
+        np.testing.assert_allclose(b[name][soon], a[name][soon], rtol=1e-9, err_msg=name)
+    water = lambda s: s["fluid/water_upstream_m3"][-1, 0] + s["fluid/water_downstream_m3"][-1, 0]  # noqa: E731
+    assert water(b) == pytest.approx(water(a), rel=1e-6)
+    mass = lambda s: (s["debris/retained_mass_kg"] + s["debris/passed_mass_kg"] + s["debris/in_flight_mass_kg"])[-1, 0]  # noqa: E731
+    assert mass(b) == pytest.approx(b["initial_mass_kg"], rel=1e-12)
 
 
 def _mount_tmpfs(folder, size):
