@@ -21,7 +21,7 @@ else
   echo "[run_study] $name: every row has its results"
 fi
 if [ "$name" = accuracy_cost ]; then
-  /usr/bin/python3 -m studies.ladder "$study" . --table "$table"
+  /usr/bin/python3 -m studies.ladder "$study" "$study/results" --table "$table"
 else
-  /usr/bin/python3 -m studies.summarize "$study" . --table "$table"
+  /usr/bin/python3 -m studies.summarize "$study" "$study/results" --table "$table"
 fi
