@@ -26,6 +26,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from . import runs as R  # noqa: E402
+from .pending import complete  # noqa: E402
 from .summarize import fmt  # noqa: E402
 
 RELATIVE = ("peak_impact_N", "stationary_impact_N", "retained_mass_kg", "max_elongation_m")
@@ -72,7 +73,7 @@ def load(study_dir, results_dir, table=None):
     out, missing = {}, []
     for line, desc, p, stem in rows:
         path = R.find_h5(stem, [results_dir])
-        if path is None:
+        if path is None or not complete(path):       # absent, running or cut short
             missing.append(desc)
             continue
         run = R.load_run(path)
@@ -146,7 +147,7 @@ def render(rows, runs, missing, written, out_dir):
            "(definitions in `studies/ladder.py`). Reference: `finest` (the `weak_breakage_*` "
            "rows: `weak_breakage_1`).", ""]
     if missing:
-        out += [f"Missing runs: {', '.join(missing)}.", ""]
+        out += [f"Missing (or unfinished) runs: {', '.join(missing)}.", ""]
     head = ["rung", "dt [s]", "steps", "CPU [s]", "wall [s]", "speed-up vs finest"]
     head += [LABELS[k] for k in ("peak_impact_N", "t_peak_impact_s", "stationary_impact_N",
                                  "retained_mass_kg", "max_elongation_m", "broken_bonds")]
