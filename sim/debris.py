@@ -32,7 +32,7 @@ def add_grains(debris, material_id):
         pk = make_packing(debris.packing)
         centres.append(np.asarray(pk.centres_m))
         radii.append(np.asarray(pk.radii_m))
-        vels.append(np.zeros((len(pk.radii_m), 3)))
+        vels.append(np.tile(np.asarray(debris.initial_velocity_m_s, float), (len(pk.radii_m), 1)))
     if debris.spheres:
         centres.append(np.array([s.centre_m for s in debris.spheres], float))
         radii.append(np.array([s.radius_m for s in debris.spheres], float))

@@ -5,6 +5,7 @@ theta, onto a barrier across the channel at x = L2, anchored to the bed and both
 ``fluid = "mixture"`` fills the block's pores with water (air elsewhere) and couples the
 OpenFOAM solver (``sim.coupled``); ``"dry"`` starts no fluid process at all. A dry run and
 its mixture twin share the packing (same parameters and seed: the same cache entry).
+``initial_speed_m_s`` launches the block down the channel (+x) at that speed (a fast impact).
 
 Presets
 - ``paper``: Table 1 geometry and grain sizes, 7.5 s (about 9,000 grains: days here).
@@ -44,7 +45,8 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 fluid="dry", cell_size_m=0.15, coupling_interval_steps=100, drag_law="koch_hill",
                 porosity_method="divided", buoyancy_model="archimedes", fluid_max_co=0.5,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
-                checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False)
+                checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
+                initial_speed_m_s=0.0)
 PRESETS = {
     "paper": {},
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
@@ -104,7 +106,8 @@ def scene_from_params(p):
     return Scene.in_channel(
         channel, name=name, barrier=barrier,
         debris=Debris(packing=packing, material=debris_material,
-                      max_impact_speed_m_s=p["max_impact_speed_m_s"]),
+                      max_impact_speed_m_s=p["max_impact_speed_m_s"],
+                      initial_velocity_m_s=(p["initial_speed_m_s"], 0.0, 0.0)),
         walls=Walls(material=wall_material), fluid=fluid, coupling=coupling,
         outputs=Outputs(h5_path=f"{p['out_dir']}/{name}.h5", report_interval_s=p["report_interval_s"],
                         snapshot_interval_s=p["snapshot_interval_s"],

@@ -110,18 +110,31 @@ class Debris:
 
     In a channel scene a grain that crosses F3 (x > length) or F4 (y > height) is removed
     and counted as passed; the check runs every ``removal_interval_steps``.
-    ``max_impact_speed_m_s`` is the fastest contact the time step must resolve."""
+    ``max_impact_speed_m_s`` is the fastest contact the time step must resolve.
+    ``initial_velocity_m_s`` is the packing's grains' velocity at the start (loose spheres
+    carry their own); it may not exceed ``max_impact_speed_m_s``."""
     packing: object = None
     spheres: tuple = ()
     material: ContactMaterial = DEBRIS
     removal_interval_steps: int = 50
     max_impact_speed_m_s: float = 10.0
+    initial_velocity_m_s: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         if self.packing is None and not self.spheres:
             raise ParameterError("debris: needs a packing or at least one sphere")
         check_int("debris.removal_interval_steps", self.removal_interval_steps, lo=1)
         positive("debris.max_impact_speed_m_s", self.max_impact_speed_m_s)
+        v = self.initial_velocity_m_s
+        if len(v) != 3 or not all(math.isfinite(c) for c in v):
+            raise ParameterError(f"debris.initial_velocity_m_s={v!r}: must be a finite "
+                                 "(vx, vy, vz)")
+        speed = math.sqrt(sum(c * c for c in v))
+        if speed > self.max_impact_speed_m_s:
+            raise ParameterError(f"debris.initial_velocity_m_s={v!r}: speed {speed:g} m/s above "
+                                 f"debris.max_impact_speed_m_s={self.max_impact_speed_m_s!r} (the "
+                                 f"time step would not resolve its contacts); allowed range is "
+                                 f"[0, {self.max_impact_speed_m_s:g}] m/s")
 
 
 WALL_FACES = ("bed", "left", "side_near", "side_far")

@@ -63,6 +63,13 @@ def test_coupling_interval_must_be_a_positive_integer(value):
     refused(lambda: Coupling(interval_steps=value), "coupling.interval_steps", repr(value))
 
 
+def test_initial_debris_velocity_finite_and_resolved_by_the_step():
+    refused(lambda: debris_impact.scene_from_params(impact_params(initial_speed_m_s=15.0)),
+            "debris.initial_velocity_m_s", "15.0", "max_impact_speed_m_s", "allowed range")
+    refused(lambda: debris_impact.scene_from_params(impact_params(initial_speed_m_s=math.nan)),
+            "debris.initial_velocity_m_s", "nan")
+
+
 def test_bond_strength_and_stiffness_checked():
     refused(lambda: BondProperties(sigma_c_Pa=-1.0), "sigma_c_Pa", "-1.0")
     refused(lambda: BondProperties(k_n_per_area_N_m3=0.0), "k_n_per_area_N_m3", "0.0")
