@@ -138,20 +138,48 @@ def stokes_relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s):
 
 
 def relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, law=DEFAULT_DRAG, eps_p=0.0, re_p=0.0):
-    """tau_p = m_p eps_p / (V_p beta) = rho_p eps_p / beta of the law at (eps_p, Re_p).
+    """tau_p [s]: how fast the explicit drag relaxes a particle's slip at (eps_p, Re_p).
 
-    With beta -> 18 mu eps_p / d^2 (Stokes) this is rho_p d^2 / (18 mu_f); inf for law none."""
+    A particle of mass m = rho_p V_p feels F(w) = c(w) w along its slip w = U_f - U_p,
+    c = V_p beta / eps_p (Eq. 9). The exchange holds F(w_n) over a coupling interval dt_c
+    with the fluid velocity frozen, a forward-Euler step of m dw/dt = -F(w) + (fixed forces),
+    so a perturbation of the slip about its balance evolves as
+        dw_{n+1} = (1 - dt_c / tau_p) dw_n,   m / tau_p = dF/dw = V_p (beta + w dbeta/dw) / eps_p,
+    the largest eigenvalue of the Jacobian of the vector drag (across the slip it is
+    V_p beta / eps_p, smaller). Re_p is proportional to w, so w dbeta/dw = Re_p dbeta/dRe_p:
+        tau_p = rho_p eps_p / (beta + Re_p dbeta/dRe_p).
+    The update relaxes monotonically for dt_c <= tau_p, oscillates (decaying) up to 2 tau_p
+    and diverges beyond. At Re_p -> 0 this is rho_p eps_p / beta (rho_p d^2 / (18 mu_f) with
+    Stokes' beta = 18 mu_f eps_p / d^2); where the inertial term dominates (Koch-Hill's
+    F3 Re_p / 2) it is half of rho_p eps_p / beta. Re_p dbeta/dRe_p is a central difference in
+    ln Re_p (relative step 1e-4: error ~1e-8). inf for law none."""
     fn = drag_law(law) if isinstance(law, str) else law
     e = np.maximum(np.asarray(eps_p, float), EPS_P_FLOOR)
-    beta = fn(e, re_p, mu_f_Pa_s, np.asarray(d_m, float))
+    d = np.asarray(d_m, float)
+    re = np.asarray(re_p, float)
+    h = 1e-4
+    beta = fn(e, re, mu_f_Pa_s, d)
+    up, down = fn(e, re * math.exp(h), mu_f_Pa_s, d), fn(e, re * math.exp(-h), mu_f_Pa_s, d)
+    re_dbeta = (up - down) / (2 * h)
+    tangent = beta + re_dbeta
+    rho_eps = np.asarray(rho_p_kg_m3, float) * e
     with np.errstate(divide="ignore"):
-        return np.where(beta > 0, np.asarray(rho_p_kg_m3, float) * e / np.where(beta > 0, beta, 1.0),
-                        np.inf)
+        return np.where(tangent > 0, rho_eps / np.where(tangent > 0, tangent, 1.0), np.inf)
+
+
+def shortest_relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, rho_f_kg_m3, law, eps_p, max_slip_m_s):
+    """The shortest tau_p (relaxation_time_s) over slips 0..max_slip_m_s: at 0 and 60
+    geometric steps from 1e-6 max_slip_m_s (every law here stiffens with the slip, but Di
+    Felice's voidage exponent varies with Re_p, so the whole range is searched)."""
+    slips = np.concatenate([[0.0], np.geomspace(1e-6, 1.0, 60) * max_slip_m_s])
+    re = reynolds_number(1 - np.asarray(eps_p, float), rho_f_kg_m3, d_m, slips, mu_f_Pa_s)
+    return float(np.min(relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, law, eps_p, re)))
 
 
 def coupling_interval_ok(dt_coupling_s, tau_p_s):
-    """None if dt_coupling_s <= min tau_p, else a warning string (explicit drag over one
-    coupling interval longer than the relaxation time is inaccurate, and unstable at ~2 tau_p)."""
+    """None if dt_coupling_s <= min tau_p (the explicit drag relaxes the slip monotonically),
+    else a warning string: the slip overshoots and oscillates, decaying up to 2 tau_p and
+    growing beyond (relaxation_time_s; sim.coupled refuses intervals beyond 2 tau_p)."""
     positive("coupling.dt_coupling_s", dt_coupling_s)
     tau = float(np.min(np.asarray(tau_p_s, float)))
     check_range("coupling.tau_p_s", tau, 0.0, lo_open=True, allow_inf=True)
@@ -159,4 +187,5 @@ def coupling_interval_ok(dt_coupling_s, tau_p_s):
         return None
     return (f"coupling interval dt_coupling_s={dt_coupling_s:g} exceeds the shortest particle "
             f"relaxation time tau_p={tau:g} s (ratio {dt_coupling_s / tau:.3g}): the explicit drag "
-            f"is inaccurate, and unstable above about 2 tau_p; shorten the coupling interval")
+            f"overshoots and the slip oscillates, decaying up to 2 tau_p, growing beyond; "
+            f"shorten the coupling interval")

@@ -368,11 +368,11 @@ def build(scene, reporters=None, fluid_restart_s=None):
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s                       # the coupling interval is a number of DEM steps
     if scene.fluid is not None:
-        from .coupled import FluidCoupling
+        from .coupled import FluidCoupling, check_interval
+        check_interval(scene, built, built.dt_s)     # before the solver starts
         base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
             tempfile.mkdtemp(prefix="debrisflow_")
         built.coupling = FluidCoupling(scene, built, base + "_fluid", restart_time_s=fluid_restart_s)
-        built.coupling.check_interval()
         engines.append(PyRunner(command="_debrisflow_built.coupling()",
                                 iterPeriod=scene.coupling.interval_steps, initRun=True,
                                 label="fluid_coupling"))  # at step 0 too: no interval without fluid

@@ -7,10 +7,11 @@ Each exchange at time t, for the grains and the barrier nodes (bonds see no flui
      previous exchange (``coupling.exchange``: the fluid gets exactly minus the drag);
   3. the solver advances to t + interval with those fields and returns U, alpha, p, grad p;
   4. each body's force is held (``O.forces.setPermF``) until the next exchange.
-The drag is explicit over the interval; the scene warns when the interval exceeds the
-shortest particle relaxation time. A solver that dies or stops answering raises
-``FluidSolverError`` (with its last log lines) within seconds; the run pauses and ``run()``
-re-raises it.
+The drag is explicit over the interval: ``check_interval`` refuses, at build and before the
+solver starts, an interval beyond its stability limit (2 tau_p, ``coupling.drag
+.relaxation_time_s``) unless ``Coupling.force_interval``, and warns above tau_p. A solver
+that dies or stops answering raises ``FluidSolverError`` (with its last log lines) within
+seconds; the run pauses and ``run()`` re-raises it.
 """
 import math
 import warnings
@@ -20,9 +21,12 @@ import numpy as np
 
 from coupling.registry import Registry
 
-from .validate import check_choice, check_int
+from .validate import ParameterError, check_choice, check_int
 
 FLUID_DOMAINS = Registry("fluid domain")
+# the densest cell the interval check assumes: the densest blocks the packer builds
+# (sim.packing.estimated_max_solid_fraction: 0.54-0.60 for the presets' blocks)
+EPS_P_DENSE = 0.6
 
 
 def water_box(channel):
@@ -52,13 +56,15 @@ def tank_domain(case_dir, channel, spec):
 class Coupling:
     """How grains and fluid exchange: every ``interval_steps`` DEM steps, with the drag law,
     porosity method and buoyancy model named (registries in ``coupling``), in the fluid
-    domain named (``FLUID_DOMAINS``: "channel" or "tank")."""
+    domain named (``FLUID_DOMAINS``: "channel" or "tank"). An interval beyond the explicit
+    drag's stability limit is refused unless ``force_interval`` (``check_interval``)."""
     interval_steps: int = 100
     drag: str = "koch_hill"
     porosity: str = "centre"
     buoyancy: str = "archimedes"
     domain: str = "channel"
     step_timeout_s: float = 60.0
+    force_interval: bool = False
 
     def __post_init__(self):
         from coupling.buoyancy import BUOYANCY_MODELS
@@ -69,6 +75,65 @@ class Coupling:
         check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
         check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
         check_choice("coupling.domain", self.domain, FLUID_DOMAINS.names())
+
+
+def densest_cell_solid_fraction(scene, built):
+    """EPS_P_DENSE, or all the particles' volume in one cell if that is less."""
+    from fluid.case import channel_cells
+    ch = scene.channel
+    cells = math.prod(channel_cells(ch, scene.fluid.cell_size_m))
+    cell_m3 = ch.length_m * ch.height_m * ch.width_m / cells
+    radii = [built.debris_radii_m]
+    if built.placed is not None:
+        radii.append(np.full(len(built.placed.body_ids), scene.barrier.node.radius_m))
+    solid_m3 = float(np.sum(4.0 / 3.0 * math.pi * np.concatenate(radii) ** 3))
+    return min(EPS_P_DENSE, solid_m3 / cell_m3)
+
+
+def shortest_relaxation_time_s(scene, built):
+    """The shortest slip relaxation time tau_p [s] of any body the fluid drags: the smallest
+    grain (debris density) and a barrier node (node density), in water (its density and
+    viscosity give the most drag of any water-air mixture), at the solid fraction of the
+    densest cell (densest_cell_solid_fraction) and slips up to debris.max_impact_speed_m_s,
+    the fastest relative speed the scene expects."""
+    from coupling.drag import shortest_relaxation_time_s as shortest
+    water = scene.fluid.water
+    bodies = [(scene.debris.material.density_kg_m3, 2.0 * float(built.debris_radii_m.min()))]
+    if built.placed is not None:
+        bodies.append((scene.barrier.node.density_kg_m3, 2.0 * scene.barrier.node.radius_m))
+    eps_p = densest_cell_solid_fraction(scene, built)
+    return min(shortest(rho, d, water.mu_Pa_s, water.rho_kg_m3, scene.coupling.drag, eps_p,
+                        scene.debris.max_impact_speed_m_s) for rho, d in bodies)
+
+
+def check_interval(scene, built, dt_s):
+    """Refuse (ParameterError) a coupling interval beyond the explicit drag's stability
+    limit 2 tau_p (``shortest_relaxation_time_s``) unless ``coupling.force_interval`` (then
+    warn); warn above tau_p, where the slip overshoots. Prints the interval, tau_p and their
+    ratio; returns the warning message or None."""
+    from coupling.drag import coupling_interval_ok
+    steps = scene.coupling.interval_steps
+    interval_s = steps * dt_s
+    tau = shortest_relaxation_time_s(scene, built)
+    print(f"[coupling] every {steps} DEM steps = {interval_s:.3g} s; shortest particle "
+          f"relaxation time {tau:.3g} s (ratio {interval_s / tau:.3g}, stable up to 2)", flush=True)
+    if interval_s > 2.0 * tau:
+        longest = int(2.0 * tau / dt_s)
+        allowed = (f"allowed range is [1, {longest}] at dt = {dt_s:.3g} s" if longest >= 1 else
+                   f"no interval is allowed at dt = {dt_s:.3g} s: shorten run.dt_s")
+        eps_p = densest_cell_solid_fraction(scene, built)
+        msg = (f"coupling.interval_steps={steps!r}: {interval_s:.3g} s is beyond the explicit "
+               f"drag's stability limit 2 tau_p = {2.0 * tau:.3g} s (tau_p: the shortest particle "
+               f"relaxation time, at eps_p = {eps_p:.3g} and slips up to debris."
+               f"max_impact_speed_m_s={scene.debris.max_impact_speed_m_s!r}); {allowed}")
+        if not scene.coupling.force_interval:
+            raise ParameterError(msg + "; set coupling.force_interval to run anyway")
+        warnings.warn(msg + " (forced)")
+        return msg
+    msg = coupling_interval_ok(interval_s, tau)
+    if msg:
+        warnings.warn(msg)
+    return msg
 
 
 class FluidCoupling:
@@ -124,21 +189,6 @@ class FluidCoupling:
     def interval_s(self):
         from yade import O
         return self.settings.interval_steps * O.dt
-
-    def check_interval(self):
-        """Warn (and return the message) where the interval exceeds the shortest relaxation
-        time of a grain in a packed cell (eps_p = 0.6) at Re_p -> 0."""
-        from coupling.drag import coupling_interval_ok, relaxation_time_s
-        d = 2.0 * float(self.built.debris_radii_m.min())
-        tau = relaxation_time_s(self.scene.debris.material.density_kg_m3, d, self.spec.water.mu_Pa_s,
-                                self.settings.drag, eps_p=0.6, re_p=0.0)
-        msg = coupling_interval_ok(self.interval_s(), tau)
-        print(f"[coupling] every {self.settings.interval_steps} DEM steps = {self.interval_s():.3g} s; "
-              f"shortest particle relaxation time {float(np.min(tau)):.3g} s "
-              f"(ratio {self.interval_s() / float(np.min(tau)):.3g})", flush=True)
-        if msg:
-            warnings.warn(msg)
-        return msg
 
     def _alive(self):
         acc = self.built.debris

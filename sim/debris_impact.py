@@ -5,7 +5,9 @@ theta, onto a barrier across the channel at x = L2, anchored to the bed and both
 ``fluid = "mixture"`` fills the block's pores with water (air elsewhere) and couples the
 OpenFOAM solver (``sim.coupled``); ``"dry"`` starts no fluid process at all. A dry run and
 its mixture twin share the packing (same parameters and seed: the same cache entry).
-``initial_speed_m_s`` launches the block down the channel (+x) at that speed (a fast impact).
+``initial_speed_m_s`` launches the block down the channel (+x) at that speed (a fast impact);
+``force_coupling_interval`` runs a coupling interval beyond the drag's stability limit
+(``sim.coupled.check_interval``) with a warning instead of refusing it.
 
 Presets
 - ``paper``: Table 1 geometry and grain sizes, 7.5 s (about 9,000 grains: days here).
@@ -46,7 +48,7 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 porosity_method="divided", buoyancy_model="archimedes", fluid_max_co=0.5,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
-                initial_speed_m_s=0.0)
+                initial_speed_m_s=0.0, force_coupling_interval=False)
 PRESETS = {
     "paper": {},
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
@@ -100,7 +102,8 @@ def scene_from_params(p):
         fluid = FluidSpec(cell_size_m=p["cell_size_m"], max_co=p["fluid_max_co"],
                           surface_tension_N_m=p["surface_tension_N_m"])
         coupling = Coupling(interval_steps=p["coupling_interval_steps"], drag=p["drag_law"],
-                            porosity=p["porosity_method"], buoyancy=p["buoyancy_model"])
+                            porosity=p["porosity_method"], buoyancy=p["buoyancy_model"],
+                            force_interval=p["force_coupling_interval"])
     name = (f"debris_impact_{p['preset']}_{p['fluid']}_theta{p['slope_deg']:g}_phi{p['solid_fraction']:g}"
             f"_{p['barrier_type']}{p['tag']}")
     return Scene.in_channel(

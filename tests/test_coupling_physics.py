@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from coupling import (BUOYANCY_MODELS, DRAG_LAWS, POROSITY_METHODS, BoxMesh, MappingError,
-                      compute_exchange, coupling_interval_ok, drag_law, fluid_fraction,
-                      particle_volumes_m3, relaxation_time_s, stokes_relaxation_time_s,
-                      unit_ball_samples)
+                      compute_exchange, coupling_interval_ok, drag_law, drag_per_particle,
+                      fluid_fraction, particle_volumes_m3, relaxation_time_s,
+                      stokes_relaxation_time_s, unit_ball_samples)
 from coupling.drag import di_felice_chi, koch_hill_f0
 from fluid import FluidSpec, write_channel_case
 from sim.geometry import Channel
@@ -94,6 +94,31 @@ def test_relaxation_time_and_coupling_interval():
     assert coupling_interval_ok(0.5 * dense, [dense, tau0]) is None
     msg = coupling_interval_ok(2 * dense, [dense, tau0])
     assert isinstance(msg, str) and "relaxation time" in msg and f"{dense:g}" in msg
+
+
+@pytest.mark.parametrize("law", ["koch_hill", "di_felice", "schiller_naumann"])
+def test_relaxation_time_is_the_drag_tangent(law):
+    """tau_p = m / (dF/dw) along the slip (the explicit update's rate, relaxation_time_s):
+    against a central difference of the per-particle drag in the slip (step 1e-5 relative:
+    error ~1e-10), over dilute to packed and creeping to inertial; at high Re_p Koch-Hill's
+    tangent is up to twice the secant V_p beta / eps_p (F = a w + b w^2)."""
+    from coupling.drag import shortest_relaxation_time_s
+    rho_p, vp = 2500.0, math.pi / 6 * D ** 3
+    for eps_p in (1e-3, 0.3, 0.6):
+        for w in (1e-4, 0.05, 3.0):
+            f = [drag_per_particle(law, eps_p, [[s, 0, 0]], [[0, 0, 0]], D, RHO, MU)[0, 0]
+                 for s in (w * (1 - 1e-5), w * (1 + 1e-5))]
+            slope = (f[1] - f[0]) / (2e-5 * w)
+            re = (1 - eps_p) * RHO * D * w / MU
+            tau = float(relaxation_time_s(rho_p, D, MU, law, eps_p, re))
+            assert tau * slope / (rho_p * vp) == pytest.approx(1.0, rel=1e-6), (eps_p, w)
+    re = (1 - 0.6) * RHO * D * 10.0 / MU
+    secant = rho_p * 0.6 / drag_law("koch_hill")(0.6, re, MU, D)
+    tangent = float(relaxation_time_s(rho_p, D, MU, "koch_hill", 0.6, re))
+    assert tangent == pytest.approx(secant / 2, rel=1e-3)
+    # every law stiffens with the slip here: the shortest is at the fastest slip
+    shortest = shortest_relaxation_time_s(rho_p, D, MU, RHO, law, 0.6, 10.0)
+    assert shortest == pytest.approx(float(relaxation_time_s(rho_p, D, MU, law, 0.6, re)), rel=1e-9)
 
 
 # ------------------------------------------------------------------------------- porosity
