@@ -234,6 +234,47 @@ def test_clamping_counted_and_none():
         fluid_fraction(mesh, p, r, "centre", eps_f_min=0)
 
 
+@pytest.mark.parametrize("method", ["divided", "centre"])
+def test_sphere_larger_than_a_cell_beside_empty_cells(method):
+    """Hard case (issue 8): one sphere of radius 1.7 cells in water flowing at 1 m/s, the
+    rest of the mesh empty. eps_f stays in [eps_f_min, 1]; cells no sample point (divided)
+    or centre (centre) reaches are exactly 1 with Ksl = 0 and Us = 0; the sphere's volume is
+    conserved before the clamp, and what the clamp removes is what the clamped cells lose
+    (sum (eps_f - eps_f_unclamped) V over them); the drag is finite, along the flow, the law's
+    V_p beta / eps_p (U - u) at the eps_p the sphere sees (at most 1 - eps_f_min), and the
+    fluid gets exactly minus it (momentum consistency, to rounding)."""
+    mesh = BoxMesh((1.0, 0.5, 0.5), (10, 5, 5))                   # 0.1 m cells
+    centre, r = np.array([[0.3, 0.25, 0.25]]), 0.17
+    fl = FluidSpec()
+    vp = particle_volumes_m3(r)
+    u = np.tile([1.0, 0.0, 0.0], (mesh.n_cells, 1))
+    res = compute_exchange(mesh, centre, [[0.0, 0.0, 0.0]], [r], u, np.ones(mesh.n_cells),
+                           gravity_m_s2=(0, -9.81, 0), fluid=fl, porosity=method)
+    raw, eps = res.eps_f_unclamped, res.eps_f
+    assert np.all((eps >= fl.eps_f_min) & (eps <= 1.0))
+    solid = ((1 - raw) * mesh.volumes()).sum()
+    assert solid == pytest.approx(vp, rel=1e-12)
+    clamped = raw < fl.eps_f_min
+    assert res.n_clamped == int(clamped.sum()) >= 1
+    removed = ((eps - raw) * mesh.volumes()).sum()
+    lost = ((fl.eps_f_min - raw[clamped]) * mesh.cell_volume_m3).sum()
+    assert removed == pytest.approx(lost, rel=1e-12)
+    assert ((1 - eps) * mesh.volumes()).sum() == pytest.approx(vp - removed, rel=1e-12)
+    x = mesh.centres()[:, 0]
+    empty = x > 0.3 + r + 0.05 if method == "divided" else res.weights.scatter(np.ones(1)) == 0
+    assert empty.sum() >= mesh.n_cells // 2
+    assert np.all(eps[empty] == 1.0) and np.all(raw[empty] == 1.0)
+    assert np.all(res.k_sl_kg_m3_s[empty] == 0) and np.all(res.u_s_m_s[empty] == 0)
+    assert np.all(np.isfinite(res.k_sl_kg_m3_s)) and np.all(np.isfinite(res.drag_N))
+    eps_p = float(res.eps_p[0])
+    assert 0 < eps_p <= 1 - fl.eps_f_min
+    re = (1 - eps_p) * fl.water.rho_kg_m3 * 2 * r * 1.0 / fl.water.mu_Pa_s
+    f = vp * drag_law("koch_hill")(eps_p, re, fl.water.mu_Pa_s, 2 * r) / eps_p
+    assert res.drag_N[0] == pytest.approx([f, 0.0, 0.0], rel=1e-12)
+    on_fluid = res.drag_on_fluid_N().sum(axis=0)
+    assert np.abs(on_fluid + res.drag_N[0]).max() <= 1e-12 * f
+
+
 # -------------------------------------------------------------------------------- mapping
 def test_mapping_matches_channel_case(tmp_path):
     case = write_channel_case(tmp_path / "ch", Channel(), FluidSpec(cell_size_m=0.3),

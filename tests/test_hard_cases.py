@@ -2,7 +2,9 @@
 
 Every case asserts no NaN or infinity, a bounded energy (the bound and why are stated), and
 its physical outcome."""
+import dataclasses
 import math
+import os
 
 import h5py
 import numpy as np
@@ -10,12 +12,18 @@ import pytest
 
 pytest.importorskip("yade")
 
+import fluid
 from sim import debris_impact
 from sim.build import build
 from sim.geometry import Channel
 from sim.run import run
 from sim.scene import Barrier, Debris, LooseSphere, RunControl, Scene, Walls
 from sim.contacts import ContactMaterial
+from coupling.porosity import particle_volumes_m3
+
+
+needs_solver = pytest.mark.skipif(not fluid.solver_built() and not os.environ.get("CI"),
+                                  reason="solver not built (make setup)")
 
 
 def finite_series(path):
@@ -134,3 +142,259 @@ def test_densest_packing_in_water_stays_finite(tmp_path):
         mass = f["series/debris"].attrs["initial_mass_kg"]
         assert "clamped_cells" in f["series/fluid"]
     assert ke.max() < mass * 9.81 * scene.channel.block_height_m
+
+
+def released_energy_bound_J(scene, built):
+    """Kinetic energy at the start plus the most potential energy the run can release: every
+    grain from the block's top to the bed and the channel's whole length down the slope,
+    every node from the barrier's top likewise (all energy the scene is given)."""
+    from yade import O, utils
+    ch = scene.channel
+    th = math.radians(ch.slope_deg)
+    m_debris = float(built.debris.masses.sum())
+    m_nodes = sum(O.bodies[int(i)].state.mass for i in built.placed.body_ids)
+    top_m = max(ch.block_height_m, float(built.placed.net.nodes[:, 1].max()))
+    drop_m = ch.length_m * math.sin(th) + top_m * math.cos(th)
+    return utils.kineticEnergy() + (m_debris + m_nodes) * 9.81 * drop_m
+
+
+def test_stiff_cables_hold_a_debris_impact_at_the_automatic_step(tmp_path):
+    """Barrier III at the test preset with Group III's cable stiffness, 8e11 N/m3 (1000 x the
+    default cable, which is 4 x the single wire), the block launched at 4 m/s so that it hits
+    the net at 0.18 s (the step is 30 x shorter than with default cables: 0.25 s is 730,000
+    steps).
+    - Time step: the Gershgorin bound (sim.timestep) at a cable node scales as
+      sqrt(m / sum k); its cable bonds (C = 2 x 4 single-wire units at the default) and its
+      net bonds (M: 3 bonds of at most 2 units) add up, so the ratio of the limits with stiff
+      and default cables is sqrt((M + C) / (M + 1000 C)), between sqrt(1/1000) and
+      sqrt(1.75/1000). The cables set the step: dt = dt_safety x the barrier's limit.
+    - Energy: the total kinetic energy never exceeds the start's plus all the potential
+      energy the run can release (released_energy_bound_J). No margin: leap-frog's energy
+      error does not accumulate and the contacts (e = 0.7, mu = 0.7) dissipate; growth beyond
+      the bound is an instability.
+    - The net holds: no cable bond breaks, retained fraction > 0.95 (grains overtopping the
+      0.3 m net are the rest), and an intact cable bond is stretched by less than sigma_c /
+      k_n = 0.5 mm (its tension breaking point)."""
+    from yade import O
+    from barrier_builders.net import COMPONENTS
+    from barrier_builders.parallel_bond import BondProperties
+    from sim.build import barrier_dt_limit
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
+              "out_dir": str(tmp_path), "barrier_type": "III", "initial_speed_m_s": 4.0,
+              "end_time_s": 0.25}
+    scene = debris_impact.scene_from_params(params)
+    no_file = dataclasses.replace(scene, outputs=dataclasses.replace(scene.outputs, h5_path=""))
+    default_limit_s = barrier_dt_limit(build(no_file).placed)
+    stiff = BondProperties(k_n_per_area_N_m3=8e11, sigma_c_Pa=4e8, tau_c_Pa=4e8)
+    scene = dataclasses.replace(scene, barrier=dataclasses.replace(scene.barrier, cable=stiff))
+    built = build(scene)
+    limit_s = barrier_dt_limit(built.placed)
+    assert built.dt_s == pytest.approx(scene.run.dt_safety * limit_s, rel=1e-12)
+    ratio = limit_s / default_limit_s / math.sqrt(8e8 / 8e11)
+    assert 1.0 <= ratio <= math.sqrt(1.75)
+    bound = released_energy_bound_J(scene, built)
+    run(built, progress=False)
+    finite_series(scene.outputs.h5_path)
+    with h5py.File(scene.outputs.h5_path) as f:
+        ke = f["series/energy/kinetic_energy_J"][:, 0]
+        retained = f["series/debris/retained_fraction"][-1, 0]
+        log = f["tables/break_log"][:]
+    assert ke.max() < bound
+    assert not np.any(log[:, 3] == COMPONENTS.index("cable"))
+    assert retained > 0.95
+    placed = built.placed
+    cable = np.flatnonzero(placed.cable_id >= 0)
+    ends = np.array([[tuple(O.bodies[int(i)].state.pos) for i in pair]
+                     for pair in placed.bond_body_ids[cable]])
+    stretch = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1) - placed.initial_length_m[cable]
+    assert np.all(np.isfinite(stretch))
+    assert stretch.max() < stiff.sigma_c_Pa / stiff.k_n_per_area_N_m3
+
+
+def test_fast_impact_on_a_weak_net_breaks_it_and_lets_the_debris_through(tmp_path):
+    """The test-preset block launched at 10 m/s onto a net 100 x weaker than Table 3's
+    (1 MPa). max_impact_speed_m_s 12 covers the launch plus what the slope adds before the
+    net (sqrt(10^2 + 2 g sin(35 deg) 1.2 m) = 10.7 m/s). A breakage cascade: more than a
+    quarter of the bonds break; the break log has each bond once, non-decreasing times and
+    valid criteria, and its length is the series' final broken_bonds (which never
+    decreases); freed grains pass F3; retained + in flight + passed = the initial mass at
+    every report (each grain counted once: to rounding); the kinetic energy stays below the
+    start's plus all the potential energy the run can release (released_energy_bound_J)."""
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
+              "out_dir": str(tmp_path), "bond_strength_Pa": 1e6, "initial_speed_m_s": 10.0,
+              "max_impact_speed_m_s": 12.0, "end_time_s": 0.35}
+    scene = debris_impact.scene_from_params(params)
+    built = build(scene)
+    bound = released_energy_bound_J(scene, built)
+    run(built, progress=False)
+    finite_series(scene.outputs.h5_path)
+    with h5py.File(scene.outputs.h5_path) as f:
+        log = f["tables/break_log"][:]
+        criteria = f["tables/break_log"].attrs["criteria"].split(",")
+        broken = f["series/bonds/broken_bonds"][:, 0]
+        ke = f["series/energy/kinetic_energy_J"][:, 0]
+        d = f["series/debris"]
+        mass = d.attrs["initial_mass_kg"]
+        passed = d["passed_mass_kg"][:, 0]
+        total = d["retained_mass_kg"][:, 0] + d["in_flight_mass_kg"][:, 0] + passed
+    assert len(log) > 0.25 * len(built.placed.bond_body_ids)
+    assert len(np.unique(log[:, 2])) == len(log)
+    assert np.all(np.diff(log[:, 0]) >= 0)
+    assert set(log[:, 8].astype(int)) <= set(range(len(criteria)))
+    assert np.all(np.diff(broken) >= 0) and broken[-1] == len(log)
+    assert passed[-1] > 0 and built.debris.passed_count["F3"] > 0
+    np.testing.assert_allclose(total, mass, rtol=1e-12)
+    assert ke.max() < bound
+
+
+@needs_solver
+def test_grains_leaving_every_open_face_and_the_fluid_mesh_stay_accounted(tmp_path):
+    """The coupled test-preset scene (fluid 'mixture') plus three loose grains: one thrown
+    out through F3 (x = L), one up through F4 (y = H), one starting above F4. The fluid mesh
+    is the channel's box, so each is outside it and still in the DEM until the removal check
+    (every 400 steps here: 4 coupling intervals). At every exchange a grain whose centre is
+    outside the mesh gets exactly zero drag and buoyancy (and zero held force), is counted
+    in n_outside, and every exchanged field stays finite; the three leave as passed mass
+    (F3: 1, F4: 2) and retained + in flight + passed = the initial mass at every report, to
+    rounding. Energy: the kinetic energy stays below the start's plus all the potential
+    energy the run can release (released_energy_bound_J); the fluid only takes energy from
+    the grains here (drag against still water and air) apart from the water's own fall,
+    whose energy, rho_w g (L sin(theta) + H1 cos(theta)) per unit volume of the block's
+    pores, is added."""
+    from yade import O
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
+              "out_dir": str(tmp_path), "fluid": "mixture", "end_time_s": 0.06}
+    scene = debris_impact.scene_from_params(params)
+    ch = scene.channel
+    r = 0.02
+    loose = (LooseSphere((ch.length_m - 0.03, 0.1, 0.16), r, (5.0, 0.0, 0.0)),    # out at F3
+             LooseSphere((1.8, ch.height_m - 0.05, 0.16), r, (0.0, 5.0, 0.0)),    # out at F4
+             LooseSphere((2.0, ch.height_m + 0.05, 0.16), r, (0.0, 1.0, 0.0)))    # above F4
+    scene = dataclasses.replace(scene, debris=dataclasses.replace(scene.debris, spheres=loose,
+                                                                  removal_interval_steps=400))
+    built = build(scene)
+    c = built.coupling
+    assert c.mesh.size_m == (ch.length_m, ch.height_m, ch.width_m)
+    grains_m3 = built.debris.masses.sum() / scene.debris.material.density_kg_m3
+    water_m3 = ch.block_length_m * ch.block_height_m * ch.width_m - grains_m3
+    th = math.radians(ch.slope_deg)
+    bound = released_energy_bound_J(scene, built) + 1000.0 * water_m3 * 9.81 * (
+        ch.length_m * math.sin(th) + ch.block_height_m * math.cos(th))
+    ids = built.debris.ids[-3:]
+    outside_at_exchange = 0
+    for _ in range(12):
+        at = np.array([tuple(O.bodies[int(i)].state.pos) if O.bodies[int(i)] is not None
+                       else (np.nan,) * 3 for i in ids])
+        O.run(scene.coupling.interval_steps, True)      # one exchange, at its first step
+        assert c.error is None, c.error
+        ex = c.last
+        for a in (ex.eps_f, ex.k_sl_kg_m3_s, ex.u_s_m_s, ex.drag_N, ex.buoyancy_N):
+            assert np.all(np.isfinite(a))
+        assert ex.n_outside == int(np.count_nonzero(~ex.inside))
+        assert np.all(ex.drag_N[~ex.inside] == 0) and np.all(ex.buoyancy_N[~ex.inside] == 0)
+        for k, i in enumerate(ids):
+            row = np.flatnonzero(c.last_ids == i)
+            if len(row) and not c.mesh.inside(at[k]):
+                assert not ex.inside[row[0]]
+                assert tuple(O.forces.permF(int(i))) == (0.0, 0.0, 0.0)
+                outside_at_exchange += 1
+    assert outside_at_exchange >= 4
+    run(built, progress=False)
+    assert built.debris.passed_count == {"F3": 1, "F4": 2}
+    assert not built.debris.alive[-3:].any()
+    finite_series(scene.outputs.h5_path)
+    with h5py.File(scene.outputs.h5_path) as f:
+        d = f["series/debris"]
+        total = sum(d[k][:, 0] for k in ("retained_mass_kg", "in_flight_mass_kg", "passed_mass_kg"))
+        np.testing.assert_allclose(total, d.attrs["initial_mass_kg"], rtol=1e-12)
+        assert f["series/fluid/bodies_outside_mesh"][:, 0].max() >= 1
+        ke = f["series/energy/kinetic_energy_J"][:, 0]
+    assert ke.max() < bound
+
+
+SETTLE_D_M, SETTLE_MAX_SLIP_M_S = 0.02, 0.1
+
+
+def settling_scene(tmp_path, interval_steps=1, force=False):
+    """A 2 cm grain (2500 kg/m3) released at rest in a tank of liquid of 10 Pa s (Stokes
+    regime: terminal slip 3 cm/s, Re_p 0.06), mid-depth in a 0.15 m cell (centre porosity),
+    slips up to max_impact_speed_m_s = 0.1 m/s expected."""
+    from fluid.spec import FluidSpec, Phase
+    from sim.coupled import Coupling
+    from sim.scene import Outputs
+    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
+                 block_height_m=0.75, barrier_x_m=0.59995)
+    spec = FluidSpec(water=Phase("water", 1000.0, 10.0), cell_size_m=0.15)
+    return Scene.in_channel(ch, name="interval",
+                            debris=Debris(spheres=(LooseSphere((0.3, 0.375, 0.15),
+                                                               SETTLE_D_M / 2),),
+                                          max_impact_speed_m_s=SETTLE_MAX_SLIP_M_S),
+                            walls=Walls(), fluid=spec,
+                            coupling=Coupling(interval_steps=interval_steps, domain="tank",
+                                              force_interval=force),
+                            outputs=Outputs(h5_path=str(tmp_path / f"settle{interval_steps}.h5")),
+                            run=RunControl(end_time_s=1.0))
+
+
+def settle_intervals(built, intervals):
+    """The grain's vertical velocity change over each of ``intervals`` coupling intervals,
+    and its Re_p at each exchange."""
+    from yade import O
+    body = O.bodies[int(built.debris.ids[0])]
+    v, re = [body.state.vel[1]], []
+    for _ in range(intervals):
+        O.run(built.scene.coupling.interval_steps, True)
+        assert built.coupling.error is None, built.coupling.error
+        v.append(body.state.vel[1])
+        re.append(float(built.coupling.last.re_p[0]))
+    built.coupling.stop()
+    built.writer.close()
+    return np.diff(v), np.array(re)
+
+
+@needs_solver
+def test_longest_coupling_interval_is_stable_and_a_longer_one_refused(tmp_path):
+    """The explicit drag over an interval dt_c is a forward-Euler step of the slip:
+    perturbations change by r = 1 - dt_c / tau_p per interval (coupling.drag
+    .relaxation_time_s), stable up to dt_c = 2 tau_p. The scene takes tau_p at the slips it
+    expects (up to max_impact_speed_m_s) and refuses longer intervals. A settling grain in
+    the Stokes regime is nearly linear, so its velocity increments over successive
+    intervals have the ratio r, tau_p taken at the terminal slip (the middle of successive
+    slips, about which they oscillate: the mean Re_p of the exchanges after the first).
+    - At the longest allowed interval (with a warning: above tau_p the slip overshoots):
+      the increments alternate in sign and shrink, |ratio| < 1, each ratio r within 0.01
+      (Koch-Hill's F3 Re_p term varies by 1 % over the oscillation, the fluid in the cell
+      moves by 3 % of the slip); tau_p at 0.1 m/s is 1 % shorter than at the terminal
+      slip, so r is about -0.98.
+    - One step longer: refused at build, naming the parameter, the value and the range.
+    - Forced to 1.1 x the longest: the increments grow (|ratio| > 1), as the bound says.
+    Energy: the speed stays below twice Stokes' terminal slip (above Koch-Hill's): with
+    |r| < 1 the deviation from the terminal slip never exceeds its initial value."""
+    from coupling.drag import relaxation_time_s
+    from sim.coupled import shortest_relaxation_time_s
+    from sim.validate import ParameterError
+    scene = settling_scene(tmp_path)
+    dry = build(dataclasses.replace(scene, fluid=None, coupling=None,
+                                    outputs=dataclasses.replace(scene.outputs, h5_path="")))
+    dt_s = dry.dt_s
+    longest = int(2 * shortest_relaxation_time_s(scene, dry) / dt_s)
+    assert longest >= 20
+    with pytest.raises(ParameterError, match=rf"coupling.interval_steps={longest + 1}: .*"
+                                             rf"allowed range is \[1, {longest}\]"):
+        build(settling_scene(tmp_path, longest + 1))
+    with pytest.warns(UserWarning, match="relaxation time"):
+        built = build(settling_scene(tmp_path, longest))
+    eps_p = float(particle_volumes_m3(SETTLE_D_M / 2) / built.coupling.mesh.cell_volume_m3)
+    dv, re = settle_intervals(built, 12)
+    tau = float(relaxation_time_s(2500.0, SETTLE_D_M, 10.0, "koch_hill", eps_p, re[1:].mean()))
+    expected = 1 - longest * dt_s / tau
+    assert -1 < expected < -0.95
+    ratios = dv[1:] / dv[:-1]
+    assert np.all(np.isfinite(dv)) and np.all(np.abs(ratios - expected) < 0.01)
+    terminal = (2500.0 - 1000.0) * 9.81 * SETTLE_D_M ** 2 / (18 * 10.0)
+    assert np.abs(np.cumsum(dv)).max() < 2 * terminal
+    forced = int(1.1 * longest)
+    with pytest.warns(UserWarning, match="forced"):
+        built = build(settling_scene(tmp_path, forced, force=True))
+    dv, _ = settle_intervals(built, 8)
+    assert np.all(np.isfinite(dv)) and np.all(np.abs(dv[1:] / dv[:-1]) > 1)
