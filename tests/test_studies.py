@@ -66,7 +66,7 @@ def test_tables_set_the_study_parameters():
         return [p for _, _, p, _ in R.study_rows(os.path.join(STUDIES_DIR, name))]
     g1 = rows("group1_slope")
     assert [p["slope_deg"] for p in g1] == [20, 25, 30, 35]
-    assert {p["barrier_height_m"] for p in g1} == {0.74}      # 1.48 m x 1/2 from the quick preset
+    assert {p["barrier_height_m"] for p in g1} == {0.74}      # 1.48 m x 1/2 from the study preset
     g2 = rows("group2_solid_fraction")
     assert sorted({p["solid_fraction"] for p in g2}) == [0.0739, 0.1478, 0.2373, 0.3370, 0.4613, 0.4983, 0.5508, 0.6041]
     assert len(g2) == 16 and {p["fluid"] for p in g2} == {"mixture", "dry"}
@@ -79,8 +79,7 @@ def test_tables_set_the_study_parameters():
     bt = rows("barrier_types")
     assert [p["barrier_type"] for p in bt] == ["I", "II", "III"]
     assert {p["barrier_height_m"] for p in bt} == {0.53} and {p["solid_fraction"] for p in bt} == {0.2373}
-    assert {p["preset"] for p in rows("group1_slope")} == {"quick"}   # 3 s is too short at 20 deg
-    assert {p["preset"] for n in ("group2_solid_fraction", "failure_strength", "failure_stiffness",
+    assert {p["preset"] for n in ("group1_slope", "group2_solid_fraction", "failure_strength", "failure_stiffness",
                                    "barrier_types") for p in rows(n)} == {"study"}
     ac = {desc: p for _, desc, p, _ in R.study_rows(os.path.join(STUDIES_DIR, "accuracy_cost"))}
     assert ac["finest"]["dt_s"] == 5e-7 and {p["preset"] for p in ac.values()} == {"reference"}
