@@ -139,6 +139,15 @@ def study_rows(study_dir, table=None):
     return rows
 
 
+def failure_reason(log_path):
+    """The last error line of a run's log (``yade-batch --log @.log``), or why there is none."""
+    if not os.path.isfile(log_path):
+        return "not run (no log)"
+    errors = [line.strip() for line in open(log_path, errors="replace")
+              if re.match(r"^\s*[\w.]*(Error|Exception|Terminated)\b", line)]
+    return errors[-1].replace("|", "/") if errors else "no error in its log (still running, or killed)"
+
+
 def find_h5(name, search_dirs):
     for d in search_dirs:
         path = os.path.join(d, f"{name}.h5")

@@ -546,8 +546,9 @@ def render(name, study_dir, table, search, rows, done, missing, claims, written,
            "mode rule is `studies/failure_modes.py`'s (defaults: "
            + ", ".join(f"{k} = {v}" for k, v in MODE_DEFAULTS.items()) + ").", ""]
     if missing:
-        out += ["## Missing runs", "", "| line | description | expected file |", "|---|---|---|"]
-        out += [f"| {line} | {desc} | `{stem}.h5` |" for line, desc, stem in missing]
+        out += ["## Missing runs", "", "| line | description | expected file | why (the run's log) |", "|---|---|---|---|"]
+        out += [f"| {line} | {desc} | `{stem}.h5` | {R.failure_reason(os.path.join(out_dir, desc + '.log'))} |"
+                for line, desc, stem in missing]
         out += [""]
     out += ["## Runs", ""]
     var = varying_columns(rows)

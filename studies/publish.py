@@ -1,0 +1,78 @@
+"""Copy a study's summary and figures from its results folder to ``studies/<name>/reference/``
+(committed, so that a user sees what to expect) with where they came from.
+
+    /usr/bin/python3 -m studies.publish <name> [<name> ...] [--study-wall-s S]
+
+``reference/README.md`` records the command, the date, the machine, how many runs the summary
+used and their summed wall and CPU time (from the HDF5 files' ``wall_time_s`` and
+``cpu_time_s``), and the study's own wall time when given (``run_study.sh`` prints it).
+"""
+import argparse
+import datetime
+import glob
+import os
+import platform
+import shutil
+
+import h5py
+
+from . import runs as R
+from .pending import complete
+
+STUDIES_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+def run_times(results):
+    wall = cpu = 0.0
+    n = 0
+    for path in glob.glob(os.path.join(results, "*.h5")):
+        if not complete(path):
+            continue
+        with h5py.File(path, "r", locking=False) as f:
+            wall += float(f.attrs.get("wall_time_s", 0.0))
+            cpu += float(f.attrs.get("cpu_time_s", 0.0))
+        n += 1
+    return n, wall, cpu
+
+
+def machine():
+    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")), "?")
+    return f"{platform.platform()}, {os.cpu_count()} cores ({cpu}), Python {platform.python_version()}"
+
+
+def publish(name, study_wall_s=None):
+    study = os.path.join(STUDIES_DIR, name)
+    _, info = R.study_info(study)
+    results, ref = os.path.join(study, "results"), os.path.join(study, "reference")
+    if not os.path.isfile(os.path.join(results, "summary.md")):
+        raise FileNotFoundError(f"{results}/summary.md: run the study first (studies/run_study.sh {name})")
+    shutil.rmtree(ref, ignore_errors=True)
+    os.makedirs(ref)
+    for path in glob.glob(os.path.join(results, "*.png")) + [os.path.join(results, "summary.md")]:
+        shutil.copy(path, ref)
+    n, wall, cpu = run_times(results)
+    summariser = "studies.ladder" if info["kind"] == "accuracy_cost" else "studies.summarize"
+    lines = [f"# Reference results of `{name}`", "",
+             f"Made on {datetime.date.today().isoformat()} on {machine()}, from the table's rows run by",
+             "", f"    studies/run_study.sh {name} 1", "",
+             f"(one job at a time, the other core running another study), summarised by `{summariser}`.",
+             f"{n} runs: {wall / 60:.1f} min of wall time and {cpu / 60:.1f} min of CPU summed over the runs"
+             + (f"; the study took {study_wall_s / 60:.1f} min." if study_wall_s else "."),
+             "With `yade-batch -j 2` on an idle 2-core machine expect about half the summed CPU time.",
+             "", "`summary.md` is the study's summary; the figures are the ones it lists."]
+    with open(os.path.join(ref, "README.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return ref
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("names", nargs="+")
+    ap.add_argument("--study-wall-s", type=float)
+    a = ap.parse_args(argv)
+    for name in a.names:
+        print(publish(name, a.study_wall_s))
+
+
+if __name__ == "__main__":
+    main()
