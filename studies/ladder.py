@@ -9,11 +9,14 @@ weak net checked every step). ``base_noise`` differs from ``base`` by 1 % in the
 only: its difference from ``base`` is the run-to-run scatter of this chaotic granular flow,
 below which no rung's error is resolved.
 
-Errors: peak and stationary impact force, retained mass and maximum elongation relative
-(|x - x_ref| / |x_ref|); time of the peak in seconds; broken bonds as a count. The figure's
-error is the larger of the peak-force and retained-mass errors (the two a barrier design
-reads off), against CPU time (solver included), log-log; the Pareto front joins the rungs
-that no other rung beats in both.
+Errors: peak impact force (the largest report, and the largest 50 ms running mean,
+``studies.runs.smoothed_peak``), stationary force, retained mass and maximum elongation
+relative (|x - x_ref| / |x_ref|); time of the peak in seconds; broken bonds as a count. The
+figure's error is the larger of the peak-force and retained-mass errors (the two a barrier
+design reads off), raw peak on the left, smoothed on the right, against CPU time (solver
+included), log-log; the Pareto front joins the rungs that no other rung beats in both. The
+smoothed peak was added after the first rungs showed the raw peak of this small scene
+(252 grains) scattering by tens of percent between settings that should agree.
 """
 import argparse
 import os
@@ -29,9 +32,10 @@ from . import runs as R  # noqa: E402
 from .pending import complete  # noqa: E402
 from .summarize import fmt  # noqa: E402
 
-RELATIVE = ("peak_impact_N", "stationary_impact_N", "retained_mass_kg", "max_elongation_m")
+RELATIVE = ("peak_impact_N", "peak_impact_smoothed_N", "stationary_impact_N", "retained_mass_kg",
+            "max_elongation_m")
 ABSOLUTE = ("t_peak_impact_s", "broken_bonds")
-LABELS = {"peak_impact_N": "peak force", "stationary_impact_N": "stationary force",
+LABELS = {"peak_impact_N": "peak force", "peak_impact_smoothed_N": "peak of 50 ms mean", "stationary_impact_N": "stationary force",
           "retained_mass_kg": "retained mass", "max_elongation_m": "max elongation",
           "t_peak_impact_s": "time of peak [s]", "broken_bonds": "broken bonds"}
 KNOBS = ("finest", "base", "dt_safety", "stiffness", "cell", "coupling", "porosity", "breakage",
@@ -56,6 +60,7 @@ def errors(m, ref):
     for k in ABSOLUTE:
         out[k] = abs(m[k] - ref[k])
     out["design"] = max(out["peak_impact_N"], out["retained_mass_kg"])
+    out["design_smoothed"] = max(out["peak_impact_smoothed_N"], out["retained_mass_kg"])
     return out
 
 
@@ -104,36 +109,49 @@ def summarize_ladder(study_dir, results_dir, table=None):
     return dict(summary=path, figures=written, missing=missing, done=list(runs), runs=runs)
 
 
+MEASURES = (("design", "raw peak force"), ("design_smoothed", "peak of the 50 ms running mean"))
+MARKERS = {"base": "s", "dt_safety": "o", "stiffness": "v", "cell": "D", "coupling": "^",
+           "porosity": "P", "breakage": "X", "preset": "*"}
+
+
+def ladder_points(runs, measure):
+    """(CPU s, error, rung) of every rung measured against ``finest``."""
+    return [(r["m"]["cpu_time_s"], r["err"][measure], d) for d, r in runs.items()
+            if r["err"] and d != "finest" and knob_of(d) != "weak_breakage"]
+
+
+def scatter(runs):
+    """The flow's own sensitivity: ``base_noise`` against ``base`` (None if either is missing)."""
+    if "base_noise" in runs and "base" in runs:
+        return errors(runs["base_noise"]["m"], runs["base"]["m"])
+    return None
+
+
 def plot(runs, out_dir):
-    fig, ax = plt.subplots(figsize=(7.5, 5.2))
-    pts, names = [], []
-    markers = {"base": "s", "dt_safety": "o", "stiffness": "v", "cell": "D", "coupling": "^",
-               "porosity": "P", "breakage": "X", "preset": "*", "weak_breakage": "x"}
-    floor = 1e-4
-    for desc, r in runs.items():
-        if desc == "finest" or not r["err"] or knob_of(desc) == "weak_breakage":
-            continue
-        e = max(r["err"]["design"], floor)
-        c = r["m"]["cpu_time_s"]
-        k = knob_of(desc)
-        ax.loglog(c, e, markers.get(k, "o"), ms=11 if k == "preset" else 7,
-                  color="crimson" if k == "preset" else None, label=k if k not in names else None)
-        ax.annotate(desc, (c, e), fontsize=6, xytext=(3, 3), textcoords="offset points")
-        names.append(k)
-        pts.append((c, e, desc))
-    if pts:
-        front = pareto([(c, e) for c, e, _ in pts])
-        ax.loglog([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, label="Pareto front")
-    if "finest" in runs:
-        ax.axvline(runs["finest"]["m"]["cpu_time_s"], color="grey", lw=1, ls=":", label="finest run's cost")
-    if "base_noise" in runs and runs.get("base") and runs["base_noise"]["err"]:
-        noise = errors(runs["base_noise"]["m"], runs["base"]["m"])["design"]
-        ax.axhline(max(noise, floor), color="grey", lw=1, ls="-.", label="scatter (base vs base_noise)")
-    ax.axhline(0.05, color="green", lw=1, label="5 %")
-    ax.set_xlabel("CPU time of the run [s] (YADE + fluid solver)")
-    ax.set_ylabel("max(|err| peak force, |err| retained mass) vs finest")
-    ax.set_title("Accuracy against cost, 35 deg mixture at the reference scale", fontsize=10)
-    ax.legend(fontsize=7, loc="best")
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), sharey=True)
+    floor, noise = 1e-4, scatter(runs)
+    for ax, (measure, what) in zip(axes, MEASURES):
+        pts, seen = ladder_points(runs, measure), set()
+        for c, e, desc in pts:
+            k = knob_of(desc)
+            ax.loglog(c, max(e, floor), MARKERS.get(k, "o"), ms=12 if k == "preset" else 7,
+                      color="crimson" if k == "preset" else None, label=None if k in seen else k)
+            ax.annotate(desc, (c, max(e, floor)), fontsize=6, xytext=(3, 3), textcoords="offset points")
+            seen.add(k)
+        if pts:
+            front = pareto([(c, e) for c, e, _ in pts])
+            ax.loglog([pts[i][0] for i in front], [max(pts[i][1], floor) for i in front], "k--", lw=1,
+                      label="Pareto front")
+        if "finest" in runs:
+            ax.axvline(runs["finest"]["m"]["cpu_time_s"], color="grey", lw=1, ls=":", label="finest run's cost")
+        if noise:
+            ax.axhline(max(noise[measure], floor), color="grey", lw=1, ls="-.", label="scatter (base_noise vs base)")
+        ax.axhline(0.05, color="green", lw=1, label="5 %")
+        ax.set_xlabel("CPU time of the run [s] (YADE + fluid solver)")
+        ax.set_title(f"max(|err| {what}, |err| retained mass) vs finest", fontsize=9)
+        ax.legend(fontsize=6, loc="lower left")
+    axes[0].set_ylabel("relative error against the finest run")
+    fig.suptitle("Accuracy against cost: 35 deg mixture at the reference scale (1/3)", fontsize=10)
     path = os.path.join(out_dir, "error_vs_cost.png")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
@@ -141,17 +159,20 @@ def plot(runs, out_dir):
     return path
 
 
+ROW_KEYS = ("peak_impact_N", "peak_impact_smoothed_N", "t_peak_impact_s", "stationary_impact_N",
+            "retained_mass_kg", "max_elongation_m", "broken_bonds")
+
+
 def render(rows, runs, missing, written, out_dir):
     out = ["# Accuracy against cost (`studies/accuracy_cost`)", "",
            "Generated by `/usr/bin/python3 -m studies.ladder` from the HDF5 files alone "
            "(definitions in `studies/ladder.py`). Reference: `finest` (the `weak_breakage_*` "
-           "rows: `weak_breakage_1`).", ""]
+           "rows: `weak_breakage_1`). CPU time counts YADE and the fluid solver; wall time "
+           "ran beside another job on the second core.", ""]
     if missing:
         out += [f"Missing (or unfinished) runs: {', '.join(missing)}.", ""]
-    head = ["rung", "dt [s]", "steps", "CPU [s]", "wall [s]", "speed-up vs finest"]
-    head += [LABELS[k] for k in ("peak_impact_N", "t_peak_impact_s", "stationary_impact_N",
-                                 "retained_mass_kg", "max_elongation_m", "broken_bonds")]
-    head += ["err peak", "err t_peak [s]", "err stationary", "err retained", "err elongation", "err broken"]
+    head = ["rung", "dt [s]", "steps", "CPU [s]", "wall [s]", "speed-up (CPU) vs finest"]
+    head += [LABELS[k] for k in ROW_KEYS] + ["err " + LABELS[k] for k in ROW_KEYS]
     out += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     finest_cpu = runs["finest"]["m"]["cpu_time_s"] if "finest" in runs else np.nan
     for _, desc, _, _ in rows:
@@ -160,32 +181,41 @@ def render(rows, runs, missing, written, out_dir):
         m, e = runs[desc]["m"], runs[desc]["err"]
         cells = [desc, fmt(m["dt_s"], 3), str(m["steps"]), fmt(m["cpu_time_s"], 4), fmt(m["wall_time_s"], 4),
                  fmt(finest_cpu / m["cpu_time_s"], 3)]
-        cells += [fmt(m[k]) for k in ("peak_impact_N", "t_peak_impact_s", "stationary_impact_N",
-                                      "retained_mass_kg", "max_elongation_m", "broken_bonds")]
+        cells += [fmt(m[k]) for k in ROW_KEYS]
         if e:
-            cells += [f"{100 * e[k]:.2f} %" for k in ("peak_impact_N",)] + [fmt(e["t_peak_impact_s"], 3)]
-            cells += [f"{100 * e[k]:.2f} %" for k in ("stationary_impact_N", "retained_mass_kg", "max_elongation_m")]
-            cells += [fmt(e["broken_bonds"])]
+            cells += [f"{100 * e[k]:.2f} %" if k in RELATIVE else fmt(e[k], 3) for k in ROW_KEYS]
         else:
-            cells += ["n/a"] * 6
+            cells += ["n/a"] * len(ROW_KEYS)
         out.append("| " + " | ".join(cells) + " |")
-    if "base_noise" in runs and "base" in runs:
-        n = errors(runs["base_noise"]["m"], runs["base"]["m"])
-        out += ["", f"Scatter (`base_noise` against `base`, a 1 % change of the step): peak "
-                f"{100 * n['peak_impact_N']:.2f} %, stationary {100 * n['stationary_impact_N']:.2f} %, "
-                f"retained {100 * n['retained_mass_kg']:.3f} %, elongation {100 * n['max_elongation_m']:.2f} %: "
-                "differences of that size are this flow's sensitivity, not a setting's error."]
-    pts = [(r["m"]["cpu_time_s"], r["err"]["design"], d) for d, r in runs.items()
-           if r["err"] and d != "finest" and knob_of(d) != "weak_breakage"]
-    if pts:
+    noise = scatter(runs)
+    if noise:
+        out += ["", "Scatter (`base_noise` against `base`: the same settings but a 1 % longer step): "
+                + ", ".join(f"{LABELS[k]} {100 * noise[k]:.2f} %" for k in RELATIVE)
+                + f", time of peak {noise['t_peak_impact_s']:.3g} s. A granular impact is chaotic: "
+                "differences of that size are the flow's own sensitivity, not an error of a setting."]
+    for measure, what in MEASURES:
+        pts = ladder_points(runs, measure)
+        if not pts:
+            continue
         front = pareto([(c, e) for c, e, _ in pts])
-        out += ["", "Pareto front (CPU time, max of peak-force and retained-mass error): "
+        out += ["", f"**{what}** and retained mass. Pareto front (CPU time, larger error): "
                 + ", ".join(f"{pts[i][2]} ({fmt(pts[i][0], 3)} s, {100 * pts[i][1]:.2f} %)" for i in front) + "."]
         within = [(c, d) for c, e, d in pts if e <= 0.05]
         if within and "finest" in runs:
             c, d = min(within)
-            out += ["", f"Cheapest rung within 5 % of the finest run on peak force and retained mass: "
-                    f"**{d}**, {fmt(c, 3)} s CPU, {fmt(finest_cpu / c, 3)}x faster than the finest."]
+            out += [f"Cheapest rung within 5 % of the finest run: **{d}**, {fmt(c, 3)} s CPU, "
+                    f"{fmt(finest_cpu / c, 3)}x faster than the finest."]
+        else:
+            out += ["No rung is within 5 % of the finest run."]
+        if noise and noise[measure] > 0.05:
+            out += [f"The scatter alone is {100 * noise[measure]:.1f} % here: a 5 % agreement cannot be "
+                    "resolved on this scene with single runs."]
+    weak = {d: r for d, r in runs.items() if knob_of(d) == "weak_breakage" and r["err"]}
+    if weak:
+        out += ["", "Breakage-check interval on the weak net (2 MPa), against a check every step: "
+                + "; ".join(f"{d}: {r['m']['broken_bonds']} broken (err {r['err']['broken_bonds']:g}), "
+                            f"retained {100 * r['err']['retained_mass_kg']:.2f} % off, CPU {fmt(r['m']['cpu_time_s'], 3)} s"
+                            for d, r in weak.items()) + "."]
     out += ["", "## Figures", ""] + [f"- `{os.path.relpath(p, out_dir)}`" for p in written]
     return "\n".join(out) + "\n"
 

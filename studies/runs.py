@@ -33,6 +33,9 @@ STUDIES = {
 # the fraction of the simulated time, at the end of a run, over which the "stationary"
 # impact force is averaged
 STATIONARY_TAIL_FRACTION = 0.2
+# the window of the running mean whose peak is the "smoothed peak" impact force: a few
+# grain-contact durations on a node, so one grain's hit does not set it alone
+SMOOTHING_WINDOW_S = 0.05
 
 
 def study_info(study_dir):
@@ -213,6 +216,17 @@ def _argmax_t(s, k):
     return float(s["time_s"][int(np.argmax(s[k]))]) if k in s and len(s[k]) else np.nan
 
 
+def smoothed_peak(t, f, window_s=SMOOTHING_WINDOW_S):
+    """The largest running mean of ``f`` over ``window_s`` (reports evenly spaced in ``t``)."""
+    if len(f) < 2:
+        return float(np.max(f)) if len(f) else np.nan
+    n = max(1, int(round(window_s / float(np.median(np.diff(t))))))
+    if n >= len(f):
+        return float(np.mean(f))
+    c = np.cumsum(np.concatenate([[0.0], np.asarray(f, float)]))
+    return float(np.max((c[n:] - c[:-n]) / n))
+
+
 def metrics(run, **classify_kwargs):
     """The numbers of one impact run (definitions in the summaries' notes)."""
     from .failure_modes import classify
@@ -221,6 +235,7 @@ def metrics(run, **classify_kwargs):
     m["F_T_N"] = float(run["debris_attrs"].get("F_T_N", np.nan))
     m["initial_mass_kg"] = float(run["debris_attrs"].get("initial_mass_kg", np.nan))
     m["peak_impact_N"] = _max(im, "impact_force_N")
+    m["peak_impact_smoothed_N"] = smoothed_peak(im.get("time_s", np.zeros(0)), im.get("impact_force_N", np.zeros(0)))
     m["t_peak_impact_s"] = _argmax_t(im, "impact_force_N")
     if "impact_force_N" in im and len(im["time_s"]):
         t = im["time_s"]
