@@ -92,12 +92,13 @@ def test_tables_set_the_study_parameters():
 
 def test_ladder_errors_and_pareto_front():
     from studies.ladder import errors, knob_of, pareto, reference_of
-    ref = dict(peak_impact_N=100.0, stationary_impact_N=50.0, retained_mass_kg=10.0,
+    ref = dict(peak_impact_N=100.0, peak_impact_smoothed_N=80.0, stationary_impact_N=50.0, retained_mass_kg=10.0,
                max_elongation_m=0.1, t_peak_impact_s=1.0, broken_bonds=0)
     m = dict(ref, peak_impact_N=103.0, retained_mass_kg=9.0, t_peak_impact_s=1.02, broken_bonds=2)
     e = errors(m, ref)
     assert e["peak_impact_N"] == pytest.approx(0.03) and e["retained_mass_kg"] == pytest.approx(0.1)
     assert e["design"] == pytest.approx(0.1) and e["broken_bonds"] == 2
+    assert e["peak_impact_smoothed_N"] == 0 and e["design_smoothed"] == pytest.approx(0.1)
     assert e["t_peak_impact_s"] == pytest.approx(0.02)
     # (cost, error): (3, 0.2) is beaten by (2, 0.1); ties on both kept
     assert pareto([(1, 0.5), (2, 0.1), (3, 0.2), (4, 0.01), (4, 0.01)]) in ([0, 1, 3, 4], [0, 1, 4, 3])
@@ -105,6 +106,16 @@ def test_ladder_errors_and_pareto_front():
     assert knob_of("base_noise") == "base" and reference_of("weak_breakage_100") == "weak_breakage_1"
     with pytest.raises(ValueError):
         knob_of("unknown_knob")
+
+
+def test_smoothed_peak_is_the_largest_running_mean():
+    t = np.arange(0, 1, 0.01)
+    f = np.zeros_like(t)
+    f[50] = 100.0                                   # one report: 100 N
+    assert R.smoothed_peak(t, f, window_s=0.05) == pytest.approx(20.0)
+    f[60:70] = 10.0                                 # a sustained 10 N over 0.1 s
+    assert R.smoothed_peak(t, f[:], window_s=0.05) == pytest.approx(20.0)
+    assert R.smoothed_peak(t, np.full_like(t, 3.0)) == pytest.approx(3.0)
 
 
 def test_accuracy_cost_smoke_pipeline(tmp_path):
