@@ -7,6 +7,8 @@ need is read from YADE.
 """
 import numpy as np
 
+from barrier_builders import parallel_bond as pb
+
 from barrier_builders.net import COMPONENTS
 
 
@@ -149,6 +151,13 @@ class BondForceReporter(Reporter):
         mid = placed.net.bond_midpoints_m()[idx[k]] if k >= 0 else np.full(3, np.nan)
         writer.append(g, "max_bond_position_m", mid, "m")
         writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
+        breakage = state._built.breakage
+        if breakage is not None:    # Eq. 22's stresses at the last check, against the strengths
+            u = pb.utilisation(breakage._last_sigma[idx], breakage._last_tau[idx],
+                               placed.sigma_c_Pa[idx], placed.tau_c_Pa[idx])
+            writer.append(g, "max_utilisation", float(u.max()) if len(u) else 0.0,
+                          "1 (max of sigma/sigma_c, tau/tau_c over intact bonds; 1 breaks)")
+            writer.append(g, "max_sigma_Pa", float(breakage._last_sigma[idx].max()) if len(idx) else 0.0, "Pa")
         writer.set_attr("components", ",".join(COMPONENTS), f"series/{g}")
 
 

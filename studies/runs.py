@@ -252,6 +252,8 @@ def metrics(run, **classify_kwargs):
     m["max_tensile_N"] = _max(b, "total_tensile_force_N")
     m["max_total_force_N"] = _max(b, "total_force_N")
     m["max_bond_force_N"] = _max(b, "max_bond_force_N")
+    m["max_utilisation"] = _max(b, "max_utilisation")
+    m["max_sigma_Pa"] = _max(b, "max_sigma_Pa")
     comps = [c for c in str(run["bonds_attrs"].get("components", "")).split(",") if c]
     m["max_bond_component"] = ""
     if "max_bond_force_N" in b and "max_bond_component" in b and len(b["max_bond_force_N"]):

@@ -302,6 +302,10 @@ def study_failure_strength(done, out_dir, written, expected_n):
     k = {r["p"]["bond_k_n_per_area_N_m3"] for r in rs}
     text = "Breakage disappears above a bond strength of about 19 MPa at 400 MN/m stiffness"
     nums = ", ".join(f"{x:g} MPa: {r['m']['broken_bonds']}" for x, r in zip(s, rs)) + " broken bonds"
+    sig = [r["m"].get("max_sigma_Pa", np.nan) for r in rs]
+    if np.any(np.isfinite(sig)):
+        nums += (f"; the largest bond stress of Eq. 22 reached {np.nanmax(sig) / 1e6:.3g} MPa "
+                 f"(largest utilisation {np.nanmax([r['m'].get('max_utilisation', np.nan) for r in rs]):.3g})")
     if len(rs) < 2:
         return [Claim(text, nums or "no runs", f"{NA} (fewer than 2 runs)", rule)]
     broke = [x for x, r in zip(s, rs) if r["m"]["broken_bonds"] > 0]
@@ -495,7 +499,8 @@ KINDS = {"slope": study_slope, "solid_fraction": study_solid_fraction,
 COLUMNS = [("peak_impact_N", "peak impact [N]"), ("stationary_impact_N", "stationary impact [N]"),
            ("F_T_N", "F_T [N]"), ("retained_fraction", "retained fraction"),
            ("max_mean_velocity_x_m_s", "max mean v_x [m/s]"), ("max_elongation_m", "max elongation [m]"),
-           ("max_tensile_N", "max total tensile [N]"), ("broken_bonds", "broken bonds"),
+           ("max_tensile_N", "max total tensile [N]"), ("max_utilisation", "max bond utilisation"),
+           ("broken_bonds", "broken bonds"),
            ("mode", "failure mode"), ("wall_time_s", "wall time [s]")]
 
 
