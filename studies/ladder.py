@@ -39,7 +39,7 @@ LABELS = {"peak_impact_N": "peak force", "peak_impact_smoothed_N": "peak of 50 m
           "retained_mass_kg": "retained mass", "max_elongation_m": "max elongation",
           "t_peak_impact_s": "time of peak [s]", "broken_bonds": "broken bonds"}
 KNOBS = ("finest", "base", "dt_safety", "stiffness", "cell", "coupling", "porosity", "breakage",
-         "preset", "weak_breakage")
+         "preset", "weak_breakage", "scatter")
 
 
 def knob_of(desc):
@@ -117,7 +117,22 @@ MARKERS = {"base": "s", "dt_safety": "o", "stiffness": "v", "cell": "D", "coupli
 def ladder_points(runs, measure):
     """(CPU s, error, rung) of every rung measured against ``finest``."""
     return [(r["m"]["cpu_time_s"], r["err"][measure], d) for d, r in runs.items()
-            if r["err"] and d != "finest" and knob_of(d) != "weak_breakage"]
+            if r["err"] and d != "finest" and knob_of(d) not in ("weak_breakage", "scatter")]
+
+
+def quick_spread(runs):
+    """(max - min) / mean of each metric over preset_quick and its scatter_quick_* twins (the
+    same settings with the step changed by 1-2 %): the flow's sensitivity at that fidelity."""
+    group = [r["m"] for d, r in runs.items() if d == "preset_quick" or knob_of(d) == "scatter"]
+    if len(group) < 2:
+        return None, 0
+    out = {}
+    for k in RELATIVE:
+        v = np.array([m[k] for m in group], float)
+        out[k] = float(np.ptp(v) / abs(np.mean(v))) if np.mean(v) else float(np.ptp(v))
+    out["design"] = max(out["peak_impact_N"], out["retained_mass_kg"])
+    out["design_smoothed"] = max(out["peak_impact_smoothed_N"], out["retained_mass_kg"])
+    return out, len(group)
 
 
 def scatter(runs):
@@ -146,6 +161,10 @@ def plot(runs, out_dir):
             ax.axvline(runs["finest"]["m"]["cpu_time_s"], color="grey", lw=1, ls=":", label="finest run's cost")
         if noise:
             ax.axhline(max(noise[measure], floor), color="grey", lw=1, ls="-.", label="scatter (base_noise vs base)")
+        spread, n = quick_spread(runs)
+        if spread:
+            ax.axhline(max(spread[measure], floor), color="orange", lw=1, ls="--",
+                       label=f"spread of {n} quick-fidelity twins")
         ax.axhline(0.05, color="green", lw=1, label="5 %")
         ax.set_xlabel("CPU time of the run [s] (YADE + fluid solver)")
         ax.set_title(f"max(|err| {what}, |err| retained mass) vs finest", fontsize=9)
@@ -193,6 +212,10 @@ def render(rows, runs, missing, written, out_dir):
                 + ", ".join(f"{LABELS[k]} {100 * noise[k]:.2f} %" for k in RELATIVE)
                 + f", time of peak {noise['t_peak_impact_s']:.3g} s. A granular impact is chaotic: "
                 "differences of that size are the flow's own sensitivity, not an error of a setting."]
+    spread, n = quick_spread(runs)
+    if spread:
+        out += ["", f"Spread ((max - min) / mean) of `preset_quick` and its {n - 1} `scatter_quick_*` twins "
+                "(time step changed by 1-2 %): " + ", ".join(f"{LABELS[k]} {100 * spread[k]:.2f} %" for k in RELATIVE) + "."]
     for measure, what in MEASURES:
         pts = ladder_points(runs, measure)
         if not pts:
