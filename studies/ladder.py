@@ -117,7 +117,7 @@ MARKERS = {"base": "s", "dt_safety": "o", "stiffness": "v", "cell": "D", "coupli
 def ladder_points(runs, measure):
     """(CPU s, error, rung) of every rung measured against ``finest``."""
     return [(r["m"]["cpu_time_s"], r["err"][measure], d) for d, r in runs.items()
-            if r["err"] and d != "finest" and knob_of(d) not in ("weak_breakage", "scatter")]
+            if r["err"] and d not in ("finest", "base_noise") and knob_of(d) not in ("weak_breakage", "scatter")]
 
 
 def quick_spread(runs):
@@ -230,9 +230,10 @@ def render(rows, runs, missing, written, out_dir):
                     f"{fmt(finest_cpu / c, 3)}x faster than the finest."]
         else:
             out += ["No rung is within 5 % of the finest run."]
-        if noise and noise[measure] > 0.05:
-            out += [f"The scatter alone is {100 * noise[measure]:.1f} % here: a 5 % agreement cannot be "
-                    "resolved on this scene with single runs."]
+        floor = max(([noise[measure]] if noise else []) + ([spread[measure]] if spread else []), default=0.0)
+        if floor > 0.05:
+            out += [f"The flow's own scatter is {100 * floor:.1f} % on this measure: a 5 % agreement "
+                    "cannot be resolved on this scene with single runs, and a rung within 5 % is so by chance."]
     weak = {d: r for d, r in runs.items() if knob_of(d) == "weak_breakage" and r["err"]}
     if weak:
         out += ["", "Breakage-check interval on the weak net (2 MPa), against a check every step: "
