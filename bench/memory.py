@@ -3,7 +3,8 @@
     /usr/bin/python3 -m bench.memory [preset ...]      -> bench/memory_results.json
 
 Each preset's mixture scene is built in a fresh process (packing, net, fluid case, solver)
-and run for three exchanges; the peaks are YADE's process high-water mark (``ru_maxrss``)
+and run for three exchanges (timed: the cost per step at the release, and the whole run's
+estimate from it; the impact phase costs up to about 2x more); the peaks are YADE's process high-water mark (``ru_maxrss``)
 and the solver's (``VmHWM``), read before it stops. Target: the paper-scale scene under 4 GiB."""
 import json
 import os
@@ -14,7 +15,7 @@ import sys
 import tempfile
 import time
 
-PRESETS = ("test", "reference", "study", "quick", "paper")
+PRESETS = ("test", "reference", "study", "quick", "design", "paper")
 TARGET_GIB = 4.0
 
 
@@ -34,14 +35,19 @@ def point(preset):
     p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS[preset], "preset": preset,
          "fluid": "mixture", "out_dir": tempfile.mkdtemp(prefix="memory_")}
     built = build(debris_impact.scene_from_params(p))
-    O.run(3 * built.scene.coupling.interval_steps, True)
+    steps = 3 * built.scene.coupling.interval_steps
+    t1 = time.time()
+    O.run(steps, True)
+    s_per_step = (time.time() - t1) / steps
     solver = vm_hwm_mib(built.coupling.client.proc.pid)
     built.coupling.stop()
     yade = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps({"preset": preset, "grains": len(built.debris.ids), "nodes": len(built.placed.body_ids),
                       "cells": int(built.coupling.mesh.n_cells), "yade_peak_MiB": yade,
                       "solver_peak_MiB": solver, "total_peak_MiB": yade + solver,
-                      "build_and_3_exchanges_wall_s": time.time() - t0}))
+                      "build_and_3_exchanges_wall_s": time.time() - t0, "s_per_step_at_release": s_per_step,
+                      "dt_s": built.dt_s,
+                      "whole_run_estimate_h": built.scene.run.end_time_s / built.dt_s * s_per_step / 3600}))
 
 
 def main(presets=PRESETS):

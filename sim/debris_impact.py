@@ -21,6 +21,8 @@ Presets
   their Hertz step limit above the barrier's (the step is then set by the net): the
   parametric studies' default, a few minutes a run. Its cost and error against the finest
   settings are measured in ``studies/accuracy_cost``.
+- ``design``: the paper's geometry (Table 1) at the ``study`` fidelity for 4.5 s (the
+  study preset's 3 s in Froude time at twice the length): full-scale barrier design runs.
 - ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
   for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
   that its finest settings run here within the hour.
@@ -58,6 +60,7 @@ PRESETS = {
                   block_length_m=0.6, block_height_m=0.525, barrier_x_m=3.0,
                   barrier_height_m=0.74, end_time_s=3.0, snapshot_interval_s=0.25,
                   grain_young_scale=0.1),
+    "design": dict(end_time_s=4.5, grain_young_scale=0.1),
     "reference": dict(channel_length_m=3.0, channel_width_m=0.4, channel_height_m=0.7,
                       block_length_m=0.4, block_height_m=0.35, barrier_x_m=2.0,
                       barrier_height_m=0.49, end_time_s=2.2, snapshot_interval_s=0.5),
