@@ -189,7 +189,8 @@ def render(rows, runs, missing, written, out_dir):
            "rows: `weak_breakage_1`). CPU time counts YADE and the fluid solver; wall time "
            "ran beside another job on the second core.", ""]
     if missing:
-        out += [f"Missing (or unfinished) runs: {', '.join(missing)}.", ""]
+        out += ["Rungs without a complete result (the last error line of their log):", ""]
+        out += [f"- {d}: {R.failure_reason(os.path.join(out_dir, d + '.log'))[:300]}" for d in missing] + [""]
     head = ["rung", "dt [s]", "steps", "CPU [s]", "wall [s]", "speed-up (CPU) vs finest"]
     head += [LABELS[k] for k in ROW_KEYS] + ["err " + LABELS[k] for k in ROW_KEYS]
     out += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
