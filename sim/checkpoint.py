@@ -18,9 +18,12 @@ import numpy as np
 STATE_VERSION = 2
 
 
-def paths(scene):
+def paths(scene, kind="checkpoint"):
+    """(YADE scene file, Python state file) of the run's checkpoint, or with ``kind`` =
+    "postmortem" of the state a failed run stopped in (kept apart: it never replaces the
+    last checkpoint a resume continues from)."""
     base = os.path.splitext(scene.outputs.h5_path)[0]
-    return base + ".checkpoint.yade.bz2", base + ".checkpoint.pkl"
+    return base + f".{kind}.yade.bz2", base + f".{kind}.pkl"
 
 
 def _python_state(built):
@@ -49,10 +52,10 @@ def _python_state(built):
     return state
 
 
-def save_checkpoint(built):
+def save_checkpoint(built, kind="checkpoint"):
     """Write both files (temporary names, then rename), and flush the HDF5 file."""
     from yade import O
-    scene_path, state_path = paths(built.scene)
+    scene_path, state_path = paths(built.scene, kind)
     if built.writer is not None:
         built.writer.flush()
     O.save(scene_path + ".tmp.bz2")

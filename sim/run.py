@@ -116,12 +116,11 @@ def run(built, end_time_s=None, progress=True):
             iter0 = O.iter
             O.run(n, True)
             done += O.iter - iter0
-            if built.coupling is not None and built.coupling.error is not None:
-                raise built.coupling.error
-            if built.watchdog is not None and built.watchdog.error is not None:
-                if built.writer is not None:
-                    save_checkpoint(built)        # the state it stopped in, for a post-mortem
-                raise built.watchdog.error
+            for error in (built.coupling and built.coupling.error, built.watchdog and built.watchdog.error):
+                if error:
+                    if built.writer is not None:   # the state it stopped in, for a post-mortem
+                        save_checkpoint(built, "postmortem")
+                    raise error
             if signals:
                 raise Terminated(f"SIGTERM at t = {O.time:.6g} s (step {O.iter}): stopped between steps; "
                                  + _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint))

@@ -1,5 +1,6 @@
 """A cheap check every k steps (PyRunner ``watchdog``) that stops a run going wrong, naming
-what, where and when; ``run()`` then writes a checkpoint and closes the HDF5 file intact.
+what, where and when; ``run()`` then saves that state apart (``sim.checkpoint.paths(scene,
+"postmortem")``, never over the last checkpoint) and closes the HDF5 file intact.
 
 Checks
 - non-finite values: the kinetic energy (a sum over all bodies: NaN or inf if any velocity

@@ -114,8 +114,9 @@ def test_watchdog_stops_a_blowing_up_run_with_a_diagnosis(tmp_path):
         run(built, progress=False)
     assert "kinetic energy" in str(err.value) or "non-finite" in str(err.value)
     assert "t = " in str(err.value) and "step" in str(err.value)
-    scene_file, state_file = paths(scene)
+    scene_file, state_file = paths(scene, "postmortem")      # the last checkpoint stays as it was
     assert os.path.exists(scene_file) and os.path.exists(state_file)
+    assert not os.path.exists(paths(scene)[1])
     with h5py.File(scene.outputs.h5_path) as f:
         assert "series/energy/kinetic_energy_J" in f
 

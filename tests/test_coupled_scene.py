@@ -86,3 +86,5 @@ def test_killed_solver_stops_the_run_within_seconds(tmp_path):
     assert time.time() - t0 < 10
     with h5py.File(scene.outputs.h5_path) as f:     # the file is intact and opens
         assert "series" in f or f.attrs["scene"]
+    from sim.checkpoint import paths
+    assert all(os.path.exists(p) for p in paths(scene, "postmortem"))   # the DEM state it stopped in
