@@ -9,18 +9,24 @@ its mixture twin share the packing (same parameters and seed: the same cache ent
 ``force_coupling_interval`` runs a coupling interval beyond the drag's stability limit
 (``sim.coupled.check_interval``) with a warning instead of refusing it.
 
-Presets
-- ``paper``: Table 1 geometry and grain sizes, 7.5 s (about 9,000 grains: days here).
+Presets (their numerics measured on the accuracy-cost study's scene, studies/accuracy_cost/
+reference/summary.md: CPU time against the finest settings' 1,135 s, and the error of the
+50 ms peak / stationary force / retained mass against the finest run, where the flow's own
+scatter is 11-17 % / 7-16 % / 0.9 %)
+- ``paper``: Table 1 geometry and grain sizes (6,748 grains at phi 0.4983), 7.5 s, at the
+  quick numerics (automatic step x 0.5, 0.15 m cells, an exchange every 100 steps). The
+  paper's own steps: add ``dt_s`` 5e-7 and ``coupling_interval_steps`` 10.
 - ``quick``: lengths scaled by 1/2 with the grain sizes kept (so about 1/8 of the grains and
   the same contact physics), simulated time scaled by sqrt(1/2) (Froude similarity: the
   flow's velocities scale with sqrt(g L), times with sqrt(L / g)); the net's spacing and
   wires are kept, so its stiffness relative to the debris load is 4x the paper's per unit
-  area of impact: deflections are smaller than at full scale.
+  area of impact: deflections are smaller than at full scale. Numerics: 46 s, 25x faster
+  than the finest; 10 % / 3 % / 0.5 %.
 - ``study``: the ``quick`` geometry for 3 s (at 35 deg the impact force is stationary from
   about 2 s) with the grain-grain and grain-wall Young's moduli scaled by 0.1, which lifts
   their Hertz step limit above the barrier's (the step is then set by the net): the
-  parametric studies' default, a few minutes a run. Its cost and error against the finest
-  settings are measured in ``studies/accuracy_cost``.
+  parametric studies' default, a few minutes a run. Numerics: 26 s, 43x faster than the
+  finest; 14 % / 3 % / 1.0 %.
 - ``design``: the paper's geometry (Table 1) at the ``study`` fidelity for 4.5 s (the
   study preset's 3 s in Froude time at twice the length): full-scale barrier design runs.
 - ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
