@@ -595,7 +595,7 @@ def render(name, study_dir, table, search, rows, done, missing, claims, written,
                       "area than at paper scale",
              "test": "the test preset is a CI-size scene (0.3 m block, 2.4 m channel, 1 s): its numbers check "
                      "the pipeline, not the paper's trends"}
-    told = "; ".join(notes[p] for p in presets if p in notes)
+    told = "; ".join(notes[p] for p in presets if p in notes) if info["kind"] != "cables" else ""
     out += ["", f"Preset(s): {', '.join(presets)}. " + (told[:1].upper() + told[1:] + "." if told else "")]
     out += ["", "## Figures", ""] + [f"- `{os.path.relpath(p, out_dir)}`" for p in written]
     return "\n".join(out) + "\n"
