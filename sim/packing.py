@@ -40,9 +40,11 @@ after 200 steps.
 Cost (measured on this machine, 2 shared cores, seed 0, default block 1.2 x 1.05 x 1.2 m):
 phi = 0.0739: 1,003 spheres, 52 iterations, 0.03 s; phi = 0.4983: 6,748 spheres, 190
 iterations, 1-2 s; phi = 0.6041: 8,175 spheres, 742 iterations, 4-6 s; phi = 0.63: 21 s
-(6,216 iterations). An unreachable target costs the whole iteration budget
-(max_iterations: 20,000 + 2 N, about 3 minutes for the default block) before the
-ParameterError. Memory: a few pair arrays of ~10 N entries.
+(6,216 iterations). Near the jamming density the iterations depend on the seed: phi = 0.6041
+in the study preset's 0.6 x 0.525 x 0.6 m block needs 29,002 / 10,028 / 9,093 iterations for
+seeds 0 / 1 / 2 (15 / 3 / 5 s) and seed 3 is not separated after 100,000. An unreachable
+target costs the whole iteration budget (max_iterations: 30,000 + 2 N, about 4 minutes for
+the default block) before the ParameterError. Memory: a few pair arrays of ~10 N entries.
 
 YADE: this module does not import YADE and never touches the global scene ``O``; it may be
 called at any time, including while a simulation is set up. The caller puts the spheres into
@@ -388,7 +390,7 @@ def check_packing(centres, radii, box):
 
 def max_iterations(n_spheres):
     """Iteration budget of the minimiser; beyond it the target is declared unreachable."""
-    return 20000 + 2 * n_spheres
+    return 30000 + 2 * n_spheres
 
 
 def _generate(spec, log=None):
@@ -409,7 +411,8 @@ def _generate(spec, log=None):
             f"{spec.block_m!r} m by the minimiser (gave up after {max_iterations(len(r))} "
             f"iterations); this block's reachable range is below the jamming density of the "
             f"mixture against its walls: use a lower value (estimated reachable range "
-            f"[{lo:g}, {estimated_max_solid_fraction(spec):.3f}]) or a larger block") from None
+            f"[{lo:g}, {estimated_max_solid_fraction(spec):.3f}]), a larger block or, near "
+            f"that range's end, another seed") from None
     pair, wall = check_packing(x, r, box)
     if pair > 0.0 or wall > 0.0:
         raise RuntimeError(f"packing check failed: pair overlap {pair}, wall {wall}")

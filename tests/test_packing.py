@@ -96,6 +96,16 @@ def test_packing_reaches_phi_without_overlap(phi, block):
     assert p.generation_wall_s < 120.0
 
 
+def test_group2_densest_row_packs_in_the_study_block():
+    # the study preset's block and seed 0 at the paper's densest solid fraction: a seed that
+    # needs ~29,000 iterations (seeds 1 and 2 need ~10,000)
+    spec = DebrisSpec(solid_fraction=0.6041, block_m=(0.6, 0.525, 0.6), seed=0)
+    p = make_packing(spec, use_cache=False)
+    assert p.iterations <= packing.max_iterations(sum(p.counts))
+    check_fractions(p)
+    assert_no_overlap_and_inside(p)
+
+
 def test_default_mixture_counts_for_the_default_block():
     # 0.6041 * 1.512 m^3 = 0.9134 m^3 solid: 80 % in 0.08 m spheres (2.68e-4 m^3 each)
     spec = DebrisSpec(solid_fraction=0.6041)
