@@ -97,4 +97,4 @@ class CableProfileReporter(Reporter):
         """Profiles are an end-of-run result only."""
 
     def finish(self, state, writer):
-        write_profiles(writer, state._built.placed, state.node_positions_m)
+        write_profiles(writer, state.built.placed, state.node_positions_m)

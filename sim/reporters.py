@@ -1,9 +1,10 @@
 """Pluggable reporters and the one dispatcher that gathers the state once per due step.
 
-A reporter declares what it ``needs`` (keys of ``State``) and its ``interval_s``; the
+A reporter declares what it ``needs`` (quantities of ``State``) and its ``interval_s``; the
 dispatcher, run by the PyRunner labelled ``reporters``, builds one lazily-filled ``State``
-when any reporter is due and hands it to each due reporter. Nothing a reporter does not
-need is read from YADE.
+when any reporter is due and hands each due reporter a view of it holding only the time,
+the step, the built scene and what that reporter needs. A quantity is read from YADE once
+per report step, and only if a due reporter reads it; reading an undeclared one raises.
 """
 import numpy as np
 
@@ -22,12 +23,19 @@ class State:
         self.time_s = O.time
         self.iter = O.iter
 
+    @classmethod
+    def quantities(cls):
+        return frozenset(k[len("_read_"):] for k in dir(cls) if k.startswith("_read_"))
+
     def __getattr__(self, key):
         if key.startswith("_"):
             raise AttributeError(key)
         if key not in self._cache:
             self._cache[key] = getattr(self, "_read_" + key)()
         return self._cache[key]
+
+    def view(self, reporter):
+        return StateView(self, reporter)
 
     def _read_kinetic_energy_J(self):
         from yade import utils
@@ -78,6 +86,23 @@ class State:
         return np.sum([tuple(O.forces.f(int(i))) for i in ids], axis=0) if len(ids) else np.zeros(3)
 
 
+class StateView:
+    """What one reporter sees of a State: ``time_s``, ``iter``, ``built`` and its ``needs``."""
+
+    def __init__(self, state, reporter):
+        self._state = state
+        self._reporter = reporter
+        self.time_s, self.iter, self.built = state.time_s, state.iter, state._built
+
+    def __getattr__(self, key):
+        if key.startswith("_"):
+            raise AttributeError(key)
+        if key not in self._reporter.needs:
+            raise AttributeError(f"reporter {self._reporter.name!r} reads {key!r}, which is not "
+                                 f"in its needs {tuple(self._reporter.needs)}")
+        return getattr(self._state, key)
+
+
 class Reporter:
     name = "reporter"
     needs = ()
@@ -118,7 +143,7 @@ class BondForceReporter(Reporter):
     needs = ("bond_forces", "node_positions_m")
 
     def report(self, state, writer):
-        placed = state._built.placed
+        placed = state.built.placed
         idx, f_n, vec = state.bond_forces
         magnitude = np.linalg.norm(vec, axis=1)
         tension = f_n < 0
@@ -151,7 +176,7 @@ class BondForceReporter(Reporter):
         mid = placed.net.bond_midpoints_m()[idx[k]] if k >= 0 else np.full(3, np.nan)
         writer.append(g, "max_bond_position_m", mid, "m")
         writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
-        breakage = state._built.breakage
+        breakage = state.built.breakage
         if breakage is not None:    # Eq. 22's stresses at the last check, against the strengths
             u = pb.utilisation(breakage._last_sigma[idx], breakage._last_tau[idx],
                                placed.sigma_c_Pa[idx], placed.tau_c_Pa[idx])
@@ -164,7 +189,7 @@ class BondForceReporter(Reporter):
 class NetDeformationReporter(Reporter):
     """Largest displacement along x, and the deformed net at the end (positions per node)."""
     name = "net"
-    needs = ("node_displacements_m",)
+    needs = ("node_displacements_m", "node_positions_m")
 
     def report(self, state, writer):
         d = state.node_displacements_m
@@ -173,7 +198,7 @@ class NetDeformationReporter(Reporter):
         writer.append(self.name, "max_displacement_m", np.max(np.linalg.norm(d, axis=1)) if len(d) else 0.0, "m")
 
     def finish(self, state, writer):
-        net = state._built.placed.net
+        net = state.built.placed.net
         writer.write_array("final/node_initial_positions_m", net.nodes, "m")
         writer.write_array("final/node_positions_m", state.node_positions_m, "m")
         writer.write_array("final/node_row", net.row, "1")
@@ -184,6 +209,12 @@ class Dispatcher:
     """Called every step by the PyRunner ``reporters``; reports the due reporters from one State."""
 
     def __init__(self, built, reporters, writer, call_period_s):
+        known = State.quantities()
+        for r in reporters:
+            unknown = sorted(set(r.needs) - known)
+            if unknown:
+                raise ValueError(f"reporter {r.name!r} needs {unknown}, not quantities of State; "
+                                 f"valid: {sorted(known)}")
         self.built = built
         self.reporters = list(reporters)
         self.writer = writer
@@ -199,7 +230,7 @@ class Dispatcher:
             return
         state = State(self.built)
         for k in due:
-            self.reporters[k].report(state, self.writer)
+            self.reporters[k].report(state.view(self.reporters[k]), self.writer)
             self.next_due_s[k] = t + self.reporters[k].interval_s
         self.reports += 1
         self.writer.maybe_flush()       # after whole reports only: every series equally long
@@ -208,7 +239,7 @@ class Dispatcher:
         state = State(self.built)
         self(force=True)
         for r in self.reporters:
-            r.finish(state, self.writer)
+            r.finish(state.view(r), self.writer)
 
 
 def node_normals(placed, positions_m):
@@ -240,9 +271,9 @@ class ImpactReporter(Reporter):
 
     def report(self, state, writer):
         f = state.debris_forces_on_nodes_N
-        if state._built.coupling is not None:     # the fluid pushes on the nodes too
-            f = f + state._built.coupling.fluid_forces_on_nodes_N()
-        normal = node_normals(state._built.placed, state.node_positions_m)
+        if state.built.coupling is not None:     # the fluid pushes on the nodes too
+            f = f + state.built.coupling.fluid_forces_on_nodes_N()
+        normal = node_normals(state.built.placed, state.node_positions_m)
         writer.append(self.name, "time_s", state.time_s, "s")
         writer.append(self.name, "impact_force_N", float(np.sum(np.einsum("ni,ni->n", f, normal))), "N")
         writer.append(self.name, "resultant_N", f.sum(axis=0), "N")
@@ -256,7 +287,7 @@ class DebrisReporter(Reporter):
     needs = ("debris_velocities", "node_positions_m")
 
     def report(self, state, writer):
-        built = state._built
+        built = state.built
         acc = built.debris
         x_ret = (float(state.node_positions_m[:, 0].max()) if built.placed is not None
                  else float("inf"))
@@ -288,7 +319,7 @@ class FluidReporter(Reporter):
     needs = ()
 
     def report(self, state, writer):
-        built = state._built
+        built = state.built
         c = built.coupling
         x_barrier = built.scene.channel.barrier_x_m
         upstream, downstream = c.water_volumes_m3(x_barrier)
@@ -305,14 +336,14 @@ class FluidReporter(Reporter):
 class SnapshotReporter(Reporter):
     """Grains (positions, radii, velocities), nodes, and intact bonds with their forces."""
     name = "snapshots"
-    needs = ("debris_positions", "debris_velocities")
+    needs = ("debris_positions", "debris_velocities", "node_positions_m", "bond_forces")
 
     def __init__(self, interval_s):
         super().__init__(interval_s)
         self.count = 0
 
     def report(self, state, writer):
-        built = state._built
+        built = state.built
         base = f"snapshots/{self.count:05d}"
         idx, pos = state.debris_positions
         _, vel = state.debris_velocities
