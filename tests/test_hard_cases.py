@@ -123,25 +123,30 @@ def test_weak_net_breakage_cascade_frees_the_debris(tmp_path):
 
 
 def test_densest_packing_in_water_stays_finite(tmp_path):
-    """The densest packing the packer reaches in the test block, in water: the exchange
-    stays finite, the clamp of eps_f is counted (here: never needed, eps_f > eps_f_min), the
-    grains settle without blowing up: kinetic energy below the potential energy of the
-    block's fall to the bed (m g H1)."""
-    from sim.packing import DebrisSpec, estimated_max_solid_fraction
-    block = (0.3, 0.3, 0.32)
-    phi_max = estimated_max_solid_fraction(DebrisSpec(block_m=block, solid_fraction=0.3))
-    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
-              "out_dir": str(tmp_path), "fluid": "mixture", "solid_fraction": round(phi_max - 0.01, 3),
-              "end_time_s": 0.3}
+    """The paper's densest debris (phi = 0.6041, as packed in the study preset's block) in
+    water, on cells (0.075 m) smaller than the big grains (0.08 m), with the floor of eps_f
+    raised to 0.3 so that the densest cells (divided porosity) are clamped: the clamp is counted, the drag stays finite, and the block slides without
+    blowing up: kinetic energy below the potential energy of the block's fall to the bed
+    (m g H1) plus its slide down the slope at g sin(theta) for the run's 0.2 s."""
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["study"], "preset": "study",
+              "out_dir": str(tmp_path), "fluid": "mixture", "solid_fraction": 0.6041,
+              "cell_size_m": 0.075, "coupling_interval_steps": 20, "end_time_s": 0.2}
     scene = debris_impact.scene_from_params(params)
+    scene = dataclasses.replace(scene, fluid=dataclasses.replace(scene.fluid, eps_f_min=0.3))
     built = build(scene)
     run(built, progress=False)
     finite_series(scene.outputs.h5_path)
     with h5py.File(scene.outputs.h5_path) as f:
         ke = f["series/debris/kinetic_energy_J"][:, 0]
         mass = f["series/debris"].attrs["initial_mass_kg"]
-        assert "clamped_cells" in f["series/fluid"]
-    assert ke.max() < mass * 9.81 * scene.channel.block_height_m
+        clamped = f["series/fluid/clamped_cells"][:, 0]
+    assert clamped.max() > 0
+    last, eps_f_min = built.coupling.last, scene.fluid.eps_f_min
+    assert last.n_clamped == int(np.sum(last.eps_f_unclamped < eps_f_min))
+    assert np.all(last.eps_f >= eps_f_min) and np.all(np.isfinite(last.drag_N))
+    theta = math.radians(scene.channel.slope_deg)
+    v_slide = 9.81 * math.sin(theta) * scene.run.end_time_s
+    assert ke.max() < mass * (9.81 * scene.channel.block_height_m + 0.5 * v_slide ** 2)
 
 
 def released_energy_bound_J(scene, built):
