@@ -368,8 +368,9 @@ def build(scene, reporters=None, fluid_restart_s=None):
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s                       # the coupling interval is a number of DEM steps
     if scene.fluid is not None:
-        from .coupled import FluidCoupling, check_interval
+        from .coupled import FluidCoupling, check_centre_porosity, check_interval
         check_interval(scene, built, built.dt_s)     # before the solver starts
+        check_centre_porosity(scene, built, built.dt_s)
         base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
             tempfile.mkdtemp(prefix="debrisflow_")
         built.coupling = FluidCoupling(scene, built, base + "_fluid", restart_time_s=fluid_restart_s)

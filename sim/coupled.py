@@ -136,6 +136,34 @@ def check_interval(scene, built, dt_s):
     return msg
 
 
+def check_centre_porosity(scene, built, dt_s):
+    """Warn when ``centre`` porosity would drive the water faster than the fastest grain the
+    scene expects (debris.max_impact_speed_m_s): a grain whose centre crosses a cell face moves
+    its whole volume V_p to the next cell within one exchange, and the water it displaces runs
+    through the face at about V_p / (dx^2 dt_c). Measured on the paper's densest debris in
+    water (phi 0.6041, 0.08 m grains, study preset): 0.15 m cells at 4.5 m/s (100 steps) ran;
+    0.15 m cells at 23 m/s (20 steps) and 0.075 m cells at 18 m/s (100 steps) diverged after
+    4.7 and 11 ms. Returns the message or None."""
+    if scene.coupling.porosity != "centre":
+        return None
+    from fluid.case import channel_cells
+    ch = scene.channel
+    cell_m3 = ch.length_m * ch.height_m * ch.width_m / math.prod(channel_cells(ch, scene.fluid.cell_size_m))
+    v_p_m3 = 4.0 / 3.0 * math.pi * float(built.debris_radii_m.max()) ** 3
+    interval_s = scene.coupling.interval_steps * dt_s
+    speed = v_p_m3 / (cell_m3 ** (2.0 / 3.0) * interval_s)
+    limit = scene.debris.max_impact_speed_m_s
+    if speed <= limit:
+        return None
+    msg = (f"coupling.porosity='centre': a grain of {v_p_m3:.3g} m^3 crossing a face of the "
+           f"{cell_m3 ** (1.0 / 3.0):.3g} m cells within one exchange ({interval_s:.3g} s) displaces "
+           f"water at about {speed:.3g} m/s, above debris.max_impact_speed_m_s={limit!r}: moving "
+           f"dense debris makes the solver diverge this way; use 'divided', larger cells or a "
+           f"longer coupling interval")
+    warnings.warn(msg)
+    return msg
+
+
 class FluidCoupling:
     """Owns the solver process and the exchange; called by the ``fluid_coupling`` engine."""
 

@@ -128,3 +128,25 @@ def test_unwritable_output_folder_is_refused_before_the_run(tmp_path):
     missing = tmp_path / "no_such_folder" / "run.h5"
     refused(lambda: build(Scene(barrier=net, outputs=Outputs(h5_path=str(missing)))),
             "outputs.h5_path", "not writable")
+
+
+@pytest.mark.parametrize("steps,warned", [(20, True), (100, False)])
+def test_centre_porosity_warns_when_a_crossing_grain_outruns_the_flow(steps, warned):
+    """A 0.08 m grain crossing a 0.15 m cell face within one exchange: the displaced water
+    runs at V_p / (dx^2 dt_c) = 2.68e-4 / (0.0225 * steps * 2.63e-5 s), 22.7 m/s at 20 steps,
+    4.5 m/s at 100, against the scene's 10 m/s bound on the flow."""
+    import types
+    import numpy as np
+    from sim.coupled import check_centre_porosity
+    p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["study"], "preset": "study",
+         "fluid": "mixture", "porosity_method": "centre", "coupling_interval_steps": steps}
+    scene = debris_impact.scene_from_params(p)
+    built = types.SimpleNamespace(debris_radii_m=np.array([0.02, 0.04]))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        msg = check_centre_porosity(scene, built, 2.63e-5)
+    assert (msg is not None) == warned and len(caught) == int(warned)
+    if warned:
+        assert "coupling.porosity='centre'" in msg and "'divided'" in msg
+        speed = float(msg.split("water at about ")[1].split(" m/s")[0])
+        assert speed == pytest.approx(4.0 / 3.0 * math.pi * 0.04 ** 3 / (0.15 ** 2 * steps * 2.63e-5), rel=0.05)
