@@ -1,7 +1,10 @@
 """Copy a study's summary and figures from its results folder to ``studies/<name>/reference/``
 (committed, so that a user sees what to expect) with where they came from.
 
-    /usr/bin/python3 -m studies.publish <name> [<name> ...] [--study-wall-s S]
+    /usr/bin/python3 -m studies.publish <name> [<name> ...] [--study-wall-s S] [--table T] [--jobs J]
+
+A table other than ``params.table`` publishes to ``reference_<its stem>/`` (e.g.
+``design.table`` to ``reference_design/``), next to the default table's reference.
 
 ``reference/README.md`` records the command, the date, the machine, how many runs the summary
 used and their summed wall and CPU time (from the HDF5 files' ``wall_time_s`` and
@@ -22,11 +25,13 @@ from .pending import complete
 STUDIES_DIR = os.path.dirname(os.path.abspath(__file__))
 
 
-def run_times(results):
+def run_times(study, results, table):
+    """(runs, summed wall s, summed CPU s) over the complete HDF5 files of the table's rows."""
     wall = cpu = 0.0
     n = 0
-    for path in glob.glob(os.path.join(results, "*.h5")):
-        if not complete(path):
+    for _, _, _, stem in R.study_rows(study, table):
+        path = R.find_h5(stem, [results])
+        if path is None or not complete(path):
             continue
         with h5py.File(path, "r", locking=False) as f:
             wall += float(f.attrs.get("wall_time_s", 0.0))
@@ -40,22 +45,29 @@ def machine():
     return f"{platform.platform()}, {os.cpu_count()} cores ({cpu}), Python {platform.python_version()}"
 
 
-def publish(name, study_wall_s=None):
+def reference_dir(study, table_name):
+    stem = os.path.splitext(table_name)[0]
+    return os.path.join(study, "reference" if stem == "params" else f"reference_{stem}")
+
+
+def publish(name, study_wall_s=None, table_name="params.table", jobs=1):
     study = os.path.join(STUDIES_DIR, name)
     _, info = R.study_info(study)
-    results, ref = os.path.join(study, "results"), os.path.join(study, "reference")
+    results, ref = os.path.join(study, "results"), reference_dir(study, table_name)
     if not os.path.isfile(os.path.join(results, "summary.md")):
         raise FileNotFoundError(f"{results}/summary.md: run the study first (studies/run_study.sh {name})")
     shutil.rmtree(ref, ignore_errors=True)
     os.makedirs(ref)
     for path in glob.glob(os.path.join(results, "*.png")) + [os.path.join(results, "summary.md")]:
         shutil.copy(path, ref)
-    n, wall, cpu = run_times(results)
+    table = None if table_name == "params.table" else os.path.join(study, table_name)  # None: the study's default
+    n, wall, cpu = run_times(study, results, table)
     summariser = "studies.ladder" if info["kind"] == "accuracy_cost" else "studies.summarize"
     lines = [f"# Reference results of `{name}`", "",
              f"Made on {datetime.date.today().isoformat()} on {machine()}, from the table's rows run by",
-             "", f"    studies/run_study.sh {name} 1", "",
-             f"(one job at a time, the other core running another study), summarised by `{summariser}`.",
+             "", f"    studies/run_study.sh {name} {jobs} {table_name}", "",
+             (f"({jobs} jobs at once" if jobs > 1 else "(one job at a time")
+             + f", beside other work on the machine), summarised by `{summariser}`.",
              f"{n} runs: {wall / 60:.1f} min of wall time and {cpu / 60:.1f} min of CPU summed over the runs"
              + (f"; the study took {study_wall_s / 60:.1f} min." if study_wall_s else "."),
              "With `yade-batch -j 2` on an idle 2-core machine expect about half the summed CPU time.",
@@ -69,9 +81,11 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("names", nargs="+")
     ap.add_argument("--study-wall-s", type=float)
+    ap.add_argument("--table", default="params.table")
+    ap.add_argument("--jobs", type=int, default=1)
     a = ap.parse_args(argv)
     for name in a.names:
-        print(publish(name, a.study_wall_s))
+        print(publish(name, a.study_wall_s, a.table, a.jobs))
 
 
 if __name__ == "__main__":
