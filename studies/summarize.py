@@ -275,6 +275,24 @@ def mode_points(ax, xs, ys, modes):
 MODES_ORDER = ("I", "II", "III", "IV", "none")
 
 
+def strength_transition_verdict(strengths_MPa, broken_bonds):
+    """Verdict on "breakage disappears above about 19 MPa" (rule in study_failure_strength)."""
+    broke = [x for x, n in zip(strengths_MPa, broken_bonds) if n > 0]
+    if not broke:
+        return f"{FAILS} (no run broke, down to {min(strengths_MPa):g} MPa)"
+    s_b = max(broke)
+    above = [x for x in strengths_MPa if x > s_b]
+    s_0 = min(above) if above else math.inf
+    if s_b >= 21.0 or s_0 < 17.0:
+        verdict = FAILS
+    elif s_b >= 17.0 and s_0 <= 21.0:
+        verdict = HOLDS
+    else:
+        verdict = f"{NA} (runs too far apart)"
+    return verdict + (f" (last breaking strength {s_b:g} MPa, intact from {s_0:g} MPa)" if above
+                      else f" (every run up to {max(strengths_MPa):g} MPa broke)")
+
+
 def study_failure_strength(done, out_dir, written, expected_n):
     rs = sorted(done, key=lambda r: r["p"]["bond_strength_Pa"])
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -296,9 +314,10 @@ def study_failure_strength(done, out_dir, written, expected_n):
     axes[1].set_title("Broken bonds vs strength", fontsize=9)
     savefig(fig, out_dir, "fig14_max_tensile_vs_strength", written)
 
-    rule = ("the largest strength at which some bond broke, s_b, and the smallest above which none broke, "
-            "s_0 = the next strength run; holds if every run above s_b is intact and 17 MPa <= s_b < 21 MPa "
-            "(the transition within 2 MPa of 19 MPa)")
+    rule = ("the largest strength at which some bond broke, s_b, and the next strength run, s_0 (intact, "
+            "as every run above s_b): the transition lies in (s_b, s_0]; holds if that bracket lies within "
+            "17-21 MPa (s_b >= 17 and s_0 <= 21 MPa: within 2 MPa of 19 MPa), does not hold if it lies "
+            "outside (s_0 < 17 or s_b >= 21 MPa), else the runs are too far apart to decide")
     k = {r["p"]["bond_k_n_per_area_N_m3"] for r in rs}
     text = "Breakage disappears above a bond strength of about 19 MPa at 400 MN/m stiffness"
     nums = ", ".join(f"{x:g} MPa: {r['m']['broken_bonds']}" for x, r in zip(s, rs)) + " broken bonds"
@@ -308,14 +327,7 @@ def study_failure_strength(done, out_dir, written, expected_n):
                  f"(largest utilisation {np.nanmax([r['m'].get('max_utilisation', np.nan) for r in rs]):.3g})")
     if len(rs) < 2:
         return [Claim(text, nums or "no runs", f"{NA} (fewer than 2 runs)", rule)]
-    broke = [x for x, r in zip(s, rs) if r["m"]["broken_bonds"] > 0]
-    if not broke:
-        verdict = f"{FAILS} (no run broke, down to {min(s):g} MPa)"
-    else:
-        s_b = max(broke)
-        above = [x for x in s if x > s_b]
-        verdict = (f"{HOLDS if 17.0 <= s_b < 21.0 else FAILS} (last breaking strength {s_b:g} MPa, "
-                   f"intact from {min(above):g} MPa)" if above else f"{FAILS} (every run up to {max(s):g} MPa broke)")
+    verdict = strength_transition_verdict(s, [r["m"]["broken_bonds"] for r in rs])
     if len(rs) < expected_n:
         verdict += f" (on {len(rs)} of {expected_n} runs)"
     if k != {4e8}:

@@ -257,3 +257,17 @@ def test_regenerate_picks_the_table_the_files_belong_to(group1_smoke, tmp_path, 
     assert out == [str(study / "smoke" / "summary.md")]
     md = open(out[0]).read()
     assert "smoke.table" in md and "Missing runs" not in md and "fig05_impact_force_vs_time.png" in md
+
+
+@pytest.mark.parametrize("strengths,broken,verdict", [
+    ((7, 8, 18, 19, 20), (9, 5, 2, 0, 0), "holds"),                 # transition in (18, 19]
+    ((7, 13, 19, 25), (9, 3, 0, 0), "cannot be evaluated"),         # (13, 19]: too coarse
+    ((7, 13, 19, 25), (9, 3, 1, 0), "cannot be evaluated"),         # (19, 25]: may be 20
+    ((7, 10, 13, 16), (9, 0, 0, 0), "does not hold"),               # (7, 10]: below 17
+    ((7, 13, 25), (0, 0, 0), "does not hold"),                      # nothing breaks
+    ((7, 13, 22), (3, 3, 3), "does not hold"),                      # breaks beyond 21
+    ((7, 13), (3, 3), "cannot be evaluated"),                       # no intact run
+])
+def test_strength_transition_verdict(strengths, broken, verdict):
+    from studies.summarize import strength_transition_verdict
+    assert strength_transition_verdict(strengths, broken).startswith(verdict)
