@@ -3,8 +3,9 @@
 
     /usr/bin/python3 -m studies.publish <name> [<name> ...] [--study-wall-s S] [--table T] [--jobs J]
 
-A table other than ``params.table`` publishes to ``reference_<its stem>/`` (e.g.
-``design.table`` to ``reference_design/``), next to the default table's reference.
+A table other than ``params.table`` publishes from ``results_<its stem>/`` to
+``reference_<its stem>/`` (e.g. ``design.table``: ``reference_design/``), next to the default
+table's reference.
 
 ``reference/README.md`` records the command, the date, the machine, how many runs the summary
 used and their summed wall and CPU time (from the HDF5 files' ``wall_time_s`` and
@@ -45,15 +46,16 @@ def machine():
     return f"{platform.platform()}, {os.cpu_count()} cores ({cpu}), Python {platform.python_version()}"
 
 
-def reference_dir(study, table_name):
+def folder_for(study, kind, table_name):
+    """``<kind>`` for params.table, ``<kind>_<stem>`` for another table (as run_study.sh)."""
     stem = os.path.splitext(table_name)[0]
-    return os.path.join(study, "reference" if stem == "params" else f"reference_{stem}")
+    return os.path.join(study, kind if stem == "params" else f"{kind}_{stem}")
 
 
 def publish(name, study_wall_s=None, table_name="params.table", jobs=1):
     study = os.path.join(STUDIES_DIR, name)
     _, info = R.study_info(study)
-    results, ref = os.path.join(study, "results"), reference_dir(study, table_name)
+    results, ref = folder_for(study, "results", table_name), folder_for(study, "reference", table_name)
     if not os.path.isfile(os.path.join(results, "summary.md")):
         raise FileNotFoundError(f"{results}/summary.md: run the study first (studies/run_study.sh {name})")
     shutil.rmtree(ref, ignore_errors=True)

@@ -4,7 +4,8 @@
 
 A results folder is any sub-folder of ``studies/<name>/`` that holds ``*.h5`` files. It is
 summarised against the study's table whose expected file names it holds most of
-(``params.table`` on a tie, ``smoke.table`` when only the smoke runs are there).
+(``params.table`` on a tie, ``smoke.table`` when only the smoke runs are there, e.g.
+``design.table`` for ``results_design/``).
 """
 import glob
 import os
@@ -17,11 +18,10 @@ STUDIES_DIR = os.path.dirname(os.path.abspath(__file__))
 
 
 def tables_of(study_dir):
-    out = [R.default_table(study_dir)]
-    smoke = os.path.join(study_dir, "smoke.table")
-    if os.path.isfile(smoke):
-        out.append(smoke)
-    return [t for t in out if os.path.isfile(t)]
+    """The default table first, then smoke.table, then the study's other tables by name."""
+    default, smoke = R.default_table(study_dir), os.path.join(study_dir, "smoke.table")
+    others = sorted(t for t in glob.glob(os.path.join(study_dir, "*.table")) if t not in (default, smoke))
+    return [t for t in [default, smoke] + others if os.path.isfile(t)]
 
 
 def results_dirs(study_dir):

@@ -1,7 +1,7 @@
 #!/bin/bash
 # Run (or resume) one study: the rows of its table without a complete HDF5 file, then its summary.
 #   studies/run_study.sh <name> [jobs=2] [table=params.table]
-# Results, logs and summary.md go to studies/<name>/results/.
+# Results, logs and summary.md go to studies/<name>/results/ (results_<stem>/ for another table).
 set -euo pipefail
 name=$1; jobs=${2:-2}; table_name=${3:-params.table}
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,7 +12,9 @@ if [ "$name" = group3_cables ] && [ "$table_name" = params.table ]; then
 else
   table=$study/$table_name; script=$repo/yade_scripts/debris_impact.py
 fi
-mkdir -p "$study/results" && cd "$study/results"
+out=$study/results
+[ "$table_name" = params.table ] || out=$study/results_${table_name%.table}
+mkdir -p "$out" && cd "$out"
 if lines=$(/usr/bin/python3 -m studies.pending "$study" . --table "$table"); then
   start=$(date +%s)
   yade-batch -j "$jobs" --log '@.log' -l "$lines" "$table" "$script"
@@ -21,7 +23,7 @@ else
   echo "[run_study] $name: every row has its results"
 fi
 if [ "$name" = accuracy_cost ]; then
-  /usr/bin/python3 -m studies.ladder "$study" "$study/results" --table "$table"
+  /usr/bin/python3 -m studies.ladder "$study" "$out" --table "$table"
 else
-  /usr/bin/python3 -m studies.summarize "$study" "$study/results" --table "$table"
+  /usr/bin/python3 -m studies.summarize "$study" "$out" --table "$table"
 fi
