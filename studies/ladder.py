@@ -7,7 +7,8 @@ Rows are named ``<knob>_<value>`` (the table's ``description``); ``finest`` is t
 of every row except the ``weak_breakage_*`` rows, whose reference is ``weak_breakage_1`` (a
 weak net checked every step). ``base_noise`` differs from ``base`` by 1 % in the time step
 only: its difference from ``base`` is the run-to-run scatter of this chaotic granular flow,
-below which no rung's error is resolved.
+below which no rung's error is resolved. ``seed_<fidelity>_<k>`` rows (``seeds.table``) pack
+the debris from seed k: their spread is the packing-to-packing variability.
 
 Errors: peak impact force (the largest report, and the largest 50 ms running mean,
 ``studies.runs.smoothed_peak``), stationary force, retained mass and maximum elongation
@@ -39,7 +40,7 @@ LABELS = {"peak_impact_N": "peak force", "peak_impact_smoothed_N": "peak of 50 m
           "retained_mass_kg": "retained mass", "max_elongation_m": "max elongation",
           "t_peak_impact_s": "time of peak [s]", "broken_bonds": "broken bonds"}
 KNOBS = ("finest", "base", "dt_safety", "stiffness", "cell", "coupling", "porosity", "breakage",
-         "preset", "weak_breakage", "scatter")
+         "preset", "weak_breakage", "scatter", "seed")
 
 
 def knob_of(desc):
@@ -120,6 +121,26 @@ def ladder_points(runs, measure):
             if r["err"] and d not in ("finest", "base_noise") and knob_of(d) not in ("weak_breakage", "scatter")]
 
 
+def seed_spreads(runs):
+    """{fidelity: ((max - min) / mean and std / mean of each metric, members)} over the
+    ``seed_<fidelity>_<seed>`` rows: the same settings on different packings."""
+    groups = {}
+    for d, r in runs.items():
+        if knob_of(d) == "seed":
+            groups.setdefault(d.split("_")[1], []).append(r["m"])
+    out = {}
+    for fidelity, ms in sorted(groups.items()):
+        if len(ms) < 2:
+            continue
+        stats = {}
+        for k in RELATIVE:
+            v = np.array([m[k] for m in ms], float)
+            mean = abs(float(np.mean(v)))
+            stats[k] = (float(np.ptp(v)) / mean, float(np.std(v, ddof=1)) / mean) if mean else (np.nan, np.nan)
+        out[fidelity] = (stats, len(ms))
+    return out
+
+
 def quick_spread(runs):
     """(max - min) / mean of each metric over preset_quick and its scatter_quick_* twins (the
     same settings with the step changed by 1-2 %): the flow's sensitivity at that fidelity."""
@@ -191,7 +212,7 @@ def render(rows, runs, missing, written, out_dir):
     if missing:
         out += ["Rungs without a complete result (the last error line of their log):", ""]
         out += [f"- {d}: {R.failure_reason(os.path.join(out_dir, d + '.log'))[:300]}" for d in missing] + [""]
-    head = ["rung", "dt [s]", "steps", "CPU [s]", "wall [s]", "speed-up (CPU) vs finest"]
+    head = ["rung", "seed", "dt [s]", "steps", "CPU [s]", "wall [s]", "speed-up (CPU) vs finest"]
     head += [LABELS[k] for k in ROW_KEYS] + ["err " + LABELS[k] for k in ROW_KEYS]
     out += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     finest_cpu = runs["finest"]["m"]["cpu_time_s"] if "finest" in runs else np.nan
@@ -199,7 +220,7 @@ def render(rows, runs, missing, written, out_dir):
         if desc not in runs:
             continue
         m, e = runs[desc]["m"], runs[desc]["err"]
-        cells = [desc, fmt(m["dt_s"], 3), str(m["steps"]), fmt(m["cpu_time_s"], 4), fmt(m["wall_time_s"], 4),
+        cells = [desc, str(runs[desc]["p"]["seed"]), fmt(m["dt_s"], 3), str(m["steps"]), fmt(m["cpu_time_s"], 4), fmt(m["wall_time_s"], 4),
                  fmt(finest_cpu / m["cpu_time_s"], 3)]
         cells += [fmt(m[k]) for k in ROW_KEYS]
         if e:
@@ -235,6 +256,10 @@ def render(rows, runs, missing, written, out_dir):
         if floor > 0.05:
             out += [f"The flow's own scatter is {100 * floor:.1f} % on this measure: a 5 % agreement "
                     "cannot be resolved on this scene with single runs, and a rung within 5 % is so by chance."]
+    for fidelity, (stats, n) in seed_spreads(runs).items():
+        out += ["", f"Packing-to-packing spread at the `{fidelity}` numerics ({n} seeds; (max - min) / mean, "
+                "and the standard deviation / mean): "
+                + ", ".join(f"{LABELS[k]} {100 * a:.1f} % ({100 * b:.1f} %)" for k, (a, b) in stats.items()) + "."]
     weak = {d: r for d, r in runs.items() if knob_of(d) == "weak_breakage" and r["err"]}
     if weak:
         out += ["", "Breakage-check interval on the weak net (2 MPa), against a check every step: "

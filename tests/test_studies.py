@@ -108,6 +108,19 @@ def test_ladder_errors_and_pareto_front():
         knob_of("unknown_knob")
 
 
+def test_seed_spreads_group_by_fidelity():
+    from studies.ladder import RELATIVE, seed_spreads
+    def run(peak):
+        return {"m": {k: 1.0 for k in RELATIVE} | {"peak_impact_N": peak}}
+    runs = {"seed_quick_0": run(90.0), "seed_quick_1": run(110.0), "seed_study_0": run(5.0), "finest": run(1.0)}
+    out = seed_spreads(runs)
+    assert list(out) == ["quick"]            # one study member: no spread
+    stats, n = out["quick"]
+    assert n == 2 and stats["peak_impact_N"][0] == pytest.approx(0.2)
+    assert stats["peak_impact_N"][1] == pytest.approx(math.sqrt(200.0) / 100.0)
+    assert stats["retained_mass_kg"] == (0.0, 0.0)
+
+
 def test_smoothed_peak_is_the_largest_running_mean():
     t = np.arange(0, 1, 0.01)
     f = np.zeros_like(t)
