@@ -95,6 +95,12 @@ def reload(built):
     fresh = resume(built.scene, reporters=built.dispatcher.reporters if built.dispatcher is not None else None)
     built.__dict__.update(fresh.__dict__)
     built.__dict__.update(keep)
+    for part in list(built.__dict__.values()):     # engines' handles (static check, dispatcher)
+        if getattr(part, "built", None) is fresh:
+            part.built = built
+    progress = getattr(__main__, "_debrisflow_progress", None)
+    if progress is not None:
+        progress.static_check = built.static_check
     __main__._debrisflow_built = built
 
 

@@ -101,6 +101,10 @@ def run(built, end_time_s=None, progress=True):
     poll = unit * max(1, math.ceil(POLL_STEPS / unit))
     ckpt_every = 0
     if scene.run.checkpoint_interval_s > 0:
+        if built.writer is None:
+            from .validate import ParameterError
+            raise ParameterError(f"run.checkpoint_interval_s={scene.run.checkpoint_interval_s!r}: needs "
+                                 f"outputs.h5_path (checkpoints are written beside the HDF5 file)")
         ckpt_every = unit * max(1, int(round(scene.run.checkpoint_interval_s / O.dt / unit)))
     t0, cpu0 = time.time(), cpu_s()
     done = 0
@@ -121,13 +125,14 @@ def run(built, end_time_s=None, progress=True):
                     if built.writer is not None:   # the state it stopped in, for a post-mortem
                         save_checkpoint(built, "postmortem")
                     raise error
-            if signals:
-                raise Terminated(f"SIGTERM at t = {O.time:.6g} s (step {O.iter}): stopped between steps; "
-                                 + _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint))
+            # the periodic checkpoint first: a SIGTERM in a chunk that ends on one names it
             if ckpt_every and O.iter % ckpt_every == 0 and done < steps and not built.static_reached:
                 save_checkpoint(built)
                 if built.coupling is None:
                     reload(built)
+            if signals:
+                raise Terminated(f"SIGTERM at t = {O.time:.6g} s (step {O.iter}): stopped between steps; "
+                                 + _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint))
     except BaseException:
         if built.coupling is not None:
             built.coupling.client.kill()

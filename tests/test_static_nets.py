@@ -62,6 +62,42 @@ def test_cantilever_chain_matches_discrete_beam_theory(tmp_path):
     assert abs(theta / theta_theory - 1) < 0.02
 
 
+def test_static_run_with_checkpoints_stops_at_rest(tmp_path, monkeypatch):
+    """A relaxation that checkpoints (and so reloads itself) on the way still stops when the
+    static check says it is at rest, at the same state as without checkpoints."""
+    import dataclasses
+    from yade import O
+    from sim.params import MAX_STEPS_ENV
+    monkeypatch.setenv(MAX_STEPS_ENV, "200000")     # a run that missed its rest stops here
+    scene = Scene(name="cantilever", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="chain", net_params=(("node_count", 6), ("spacing_m", 0.02)),
+                                  single_wire=BondProperties(k_n_per_area_N_m3=K_N, sigma_c_Pa=np.inf,
+                                                             tau_c_Pa=np.inf)),
+                  point_loads=(PointLoad(points_m=((0.0, RADIUS_M, 0.1),), force_N=(1e-5, 0.0, 0.0)),),
+                  outputs=Outputs(h5_path=str(tmp_path / "plain.h5"), report_interval_s=1e3),
+                  run=relax_run())
+    built = build(scene)
+    run(built, progress=False)
+    plain_steps, plain_tip = O.iter, O.bodies[int(built.placed.body_ids[-1])].state.pos[0]
+    assert built.static_reached and plain_steps > 1000
+    every_s = 300 * built.dt_s                     # several checkpoints before rest
+    scene = dataclasses.replace(scene, outputs=dataclasses.replace(scene.outputs, h5_path=str(tmp_path / "ckpt.h5")),
+                                run=dataclasses.replace(scene.run, checkpoint_interval_s=every_s))
+    built = build(scene)
+    run(built, progress=False)
+    assert built.static_reached and O.iter == plain_steps
+    assert O.bodies[int(built.placed.body_ids[-1])].state.pos[0] == pytest.approx(plain_tip, rel=1e-9)
+
+
+def test_checkpoints_without_an_output_file_are_refused():
+    from sim.validate import ParameterError
+    scene = Scene(name="chain", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="chain", net_params=(("node_count", 3), ("spacing_m", 0.02))),
+                  outputs=Outputs(h5_path=""), run=relax_run(checkpoint_interval_s=1e-3))
+    with pytest.raises(ParameterError, match="run.checkpoint_interval_s=0.001: needs outputs.h5_path"):
+        run(build(scene), progress=False)
+
+
 def test_hanging_net_reaction_equals_weight(tmp_path):
     """A hexagonal net anchored along its top edge, under gravity: at rest the bonds' pull
     on the anchors balances the weight of the free nodes (to the relaxation tolerance)."""
