@@ -116,7 +116,7 @@ def resume(scene, reporters=None):
     if state["version"] != STATE_VERSION or state["scene"] != scene.to_json():
         raise ValueError(f"{state_path}: checkpoint of another scene or version; not resumed")
     if scene.fluid is not None and state.get("coupling") is None:
-        raise ValueError(f"{state_path}: written between two exchanges (a stopped run's post-mortem): "
+        raise ValueError(f"{state_path}: written between two exchanges: "
                          "a coupled run resumes only from a checkpoint at an exchange")
     h5_path = scene.outputs.h5_path
     os.replace(h5_path, h5_path + ".resume")          # build() would truncate the file

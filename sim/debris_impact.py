@@ -28,7 +28,8 @@ scatter is 11-17 % / 7-16 % / 0.9 %)
   parametric studies' default, a few minutes a run. Numerics: 26 s, 43x faster than the
   finest; 14 % / 3 % / 1.0 %.
 - ``design``: the paper's geometry (Table 1) at the ``study`` fidelity for 4.5 s (the
-  study preset's 3 s in Froude time at twice the length): full-scale barrier design runs.
+  study preset's 3 s in Froude time at twice the length is 4.24 s, rounded up): full-scale
+  barrier design runs.
 - ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
   for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
   that its finest settings run here within the hour.

@@ -33,6 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from . import runs as R  # noqa: E402
 from .failure_modes import DEFAULTS as MODE_DEFAULTS  # noqa: E402
+from .pending import complete  # noqa: E402
 
 HOLDS, FAILS, NA = "holds", "does not hold", "cannot be evaluated"
 
@@ -288,7 +289,7 @@ def strength_transition_verdict(strengths_MPa, broken_bonds):
     elif s_b >= 17.0 and s_0 <= 21.0:
         verdict = HOLDS
     else:
-        verdict = f"{NA} (runs too far apart)"
+        verdict = f"{NA} (runs too far apart)" if above else f"{NA} (no intact run above it)"
     return verdict + (f" (last breaking strength {s_b:g} MPa, intact from {s_0:g} MPa)" if above
                       else f" (every run up to {max(strengths_MPa):g} MPa broke)")
 
@@ -535,7 +536,7 @@ def summarize(study_dir, results_dir, table=None, extra_dirs=(), per_run=False):
     done, missing = [], []
     for line, desc, p, stem in rows:
         path = R.find_h5(stem, search)
-        if path is None:
+        if path is None or not complete(path):       # absent, running or cut short
             missing.append((line, desc, stem))
             continue
         run = R.load_run(path)

@@ -132,9 +132,9 @@ def test_unwritable_output_folder_is_refused_before_the_run(tmp_path):
 
 @pytest.mark.parametrize("steps,warned", [(20, True), (100, False)])
 def test_centre_porosity_warns_when_a_crossing_grain_outruns_the_flow(steps, warned):
-    """A 0.08 m grain crossing a 0.15 m cell face within one exchange: the displaced water
-    runs at V_p / (dx^2 dt_c) = 2.68e-4 / (0.0225 * steps * 2.63e-5 s), 22.7 m/s at 20 steps,
-    4.5 m/s at 100, against the scene's 10 m/s bound on the flow."""
+    """A 0.08 m grain crossing a face of the study channel's cells (840 of 3.21e-3 m^3) within
+    one exchange: the displaced water runs at V_p / (V_cell^(2/3) dt_c), 23.4 m/s at 20 steps
+    of 2.63e-5 s, 4.7 m/s at 100, against the scene's 10 m/s bound on the flow."""
     import types
     import numpy as np
     from sim.coupled import check_centre_porosity
@@ -148,5 +148,9 @@ def test_centre_porosity_warns_when_a_crossing_grain_outruns_the_flow(steps, war
     assert (msg is not None) == warned and len(caught) == int(warned)
     if warned:
         assert "coupling.porosity='centre'" in msg and "'divided'" in msg
+        from fluid.case import channel_cells
+        ch = scene.channel
+        cell_m3 = ch.length_m * ch.height_m * ch.width_m / math.prod(channel_cells(ch, scene.fluid.cell_size_m))
+        expected = 4.0 / 3.0 * math.pi * 0.04 ** 3 / (cell_m3 ** (2.0 / 3.0) * steps * 2.63e-5)
         speed = float(msg.split("water at about ")[1].split(" m/s")[0])
-        assert speed == pytest.approx(4.0 / 3.0 * math.pi * 0.04 ** 3 / (0.15 ** 2 * steps * 2.63e-5), rel=0.05)
+        assert speed == pytest.approx(expected, rel=5e-3)       # the message's 3 digits

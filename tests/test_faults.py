@@ -148,8 +148,8 @@ def test_coupled_run_resumes_from_the_solver_fields_saved_with_its_checkpoint(tm
     the solver from those fields. The DEM is not reloaded in place here, so the resumed run
     is a close twin, not the same bits: the first 10 ms after the checkpoint agree to 1e-9
     (grain kinetic energy, water volumes up- and downstream; a solver restarted from other
-    fields would differ at once, at O(1)), the water volume and the grains' mass are
-    conserved exactly across the restart, and the series has no gap or duplicate."""
+    fields would differ at once, at O(1)), the final water volume agrees with the uninterrupted
+    run's to 1e-6, the grains' mass is accounted to 1e-12, and the series has no gap or duplicate."""
     whole, parts = str(tmp_path / "whole"), str(tmp_path / "parts")
     os.makedirs(whole)
     os.makedirs(parts)
