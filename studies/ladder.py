@@ -39,6 +39,8 @@ ABSOLUTE = ("t_peak_impact_s", "broken_bonds")
 LABELS = {"peak_impact_N": "peak force", "peak_impact_smoothed_N": "peak of 50 ms mean", "stationary_impact_N": "stationary force",
           "retained_mass_kg": "retained mass", "max_elongation_m": "max elongation",
           "t_peak_impact_s": "time of peak [s]", "broken_bonds": "broken bonds"}
+UNITS = {"peak_impact_N": "N", "peak_impact_smoothed_N": "N", "stationary_impact_N": "N",
+         "retained_mass_kg": "kg", "max_elongation_m": "m"}
 KNOBS = ("finest", "base", "dt_safety", "stiffness", "cell", "coupling", "porosity", "breakage",
          "preset", "weak_breakage", "scatter", "seed")
 
@@ -122,7 +124,7 @@ def ladder_points(runs, measure):
 
 
 def seed_spreads(runs):
-    """{fidelity: ((max - min) / mean and std / mean of each metric, members)} over the
+    """{fidelity: ({metric: (mean, (max - min) / mean, std / mean)}, members)} over the
     ``seed_<fidelity>_<seed>`` rows: the same settings on different packings."""
     groups = {}
     for d, r in runs.items():
@@ -135,8 +137,9 @@ def seed_spreads(runs):
         stats = {}
         for k in RELATIVE:
             v = np.array([m[k] for m in ms], float)
-            mean = abs(float(np.mean(v)))
-            stats[k] = (float(np.ptp(v)) / mean, float(np.std(v, ddof=1)) / mean) if mean else (np.nan, np.nan)
+            mean = float(np.mean(v))
+            stats[k] = ((mean, float(np.ptp(v)) / abs(mean), float(np.std(v, ddof=1)) / abs(mean)) if mean
+                        else (mean, np.nan, np.nan))
         out[fidelity] = (stats, len(ms))
     return out
 
@@ -257,9 +260,11 @@ def render(rows, runs, missing, written, out_dir):
             out += [f"The flow's own scatter is {100 * floor:.1f} % on this measure: a 5 % agreement "
                     "cannot be resolved on this scene with single runs, and a rung within 5 % is so by chance."]
     for fidelity, (stats, n) in seed_spreads(runs).items():
-        out += ["", f"Packing-to-packing spread at the `{fidelity}` numerics ({n} seeds; (max - min) / mean, "
-                "and the standard deviation / mean): "
-                + ", ".join(f"{LABELS[k]} {100 * a:.1f} % ({100 * b:.1f} %)" for k, (a, b) in stats.items()) + "."]
+        out += ["", f"Packing-to-packing spread at the `{fidelity}` numerics ({n} seeds; mean, (max - min) / mean "
+                "and standard deviation / mean): "
+                + ", ".join(f"{LABELS[k]} {fmt(mean)} {UNITS[k]}, {100 * a:.1f} %, {100 * b:.1f} %"
+                            for k, (mean, a, b) in stats.items())
+                + "."]
     weak = {d: r for d, r in runs.items() if knob_of(d) == "weak_breakage" and r["err"]}
     if weak:
         out += ["", "Breakage-check interval on the weak net (2 MPa), against a check every step: "

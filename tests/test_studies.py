@@ -116,9 +116,9 @@ def test_seed_spreads_group_by_fidelity():
     out = seed_spreads(runs)
     assert list(out) == ["quick"]            # one study member: no spread
     stats, n = out["quick"]
-    assert n == 2 and stats["peak_impact_N"][0] == pytest.approx(0.2)
-    assert stats["peak_impact_N"][1] == pytest.approx(math.sqrt(200.0) / 100.0)
-    assert stats["retained_mass_kg"] == (0.0, 0.0)
+    assert n == 2 and stats["peak_impact_N"][:2] == (100.0, pytest.approx(0.2))
+    assert stats["peak_impact_N"][2] == pytest.approx(math.sqrt(200.0) / 100.0)
+    assert stats["retained_mass_kg"] == (1.0, 0.0, 0.0)
 
 
 def test_smoothed_peak_is_the_largest_running_mean():
