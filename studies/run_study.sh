@@ -7,10 +7,11 @@ name=$1; jobs=${2:-2}; table_name=${3:-params.table}
 repo=$(cd "$(dirname "$0")/.." && pwd)
 study=$repo/studies/$name
 [ -d "$study" ] || { echo "no study folder $study" >&2; exit 2; }
-if [ "$name" = group3_cables ] && [ "$table_name" = params.table ]; then
-  table=$repo/yade_scripts/cable_load_test.table; script=$repo/yade_scripts/cable_load_test.py
-else
-  table=$study/$table_name; script=$repo/yade_scripts/debris_impact.py
+# the study's scene script and default table (studies/runs.py: STUDIES)
+script=$repo/$(cd "$repo" && /usr/bin/python3 -c "from studies.runs import STUDIES; print(STUDIES['$name']['script'])")
+table=$study/$table_name
+if [ "$table_name" = params.table ]; then
+  table=$(cd "$repo" && /usr/bin/python3 -c "from studies.runs import default_table; print(default_table('$study'))")
 fi
 out=$study/results
 [ "$table_name" = params.table ] || out=$study/results_${table_name%.table}
