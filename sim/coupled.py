@@ -24,8 +24,9 @@ from coupling.registry import Registry
 from .validate import ParameterError, check_choice, check_int
 
 FLUID_DOMAINS = Registry("fluid domain")
-# the densest cell the interval check assumes: the densest blocks the packer builds
-# (sim.packing.estimated_max_solid_fraction: 0.54-0.60 for the presets' blocks)
+# the densest cell the interval check assumes, at least: a random packing's interior; a
+# packed block's own reachable density (sim.packing.estimated_max_solid_fraction) when higher
+# (0.635 for the paper's block, which shortens tau_p by 14 %)
 EPS_P_DENSE = 0.6
 
 
@@ -78,7 +79,8 @@ class Coupling:
 
 
 def densest_cell_solid_fraction(scene, built):
-    """EPS_P_DENSE, or all the particles' volume in one cell if that is less."""
+    """max(EPS_P_DENSE, the packed block's reachable density), or all the particles' volume
+    in one cell if that is less."""
     from fluid.case import channel_cells
     ch = scene.channel
     cells = math.prod(channel_cells(ch, scene.fluid.cell_size_m))
@@ -87,7 +89,11 @@ def densest_cell_solid_fraction(scene, built):
     if built.placed is not None:
         radii.append(np.full(len(built.placed.body_ids), scene.barrier.node.radius_m))
     solid_m3 = float(np.sum(4.0 / 3.0 * math.pi * np.concatenate(radii) ** 3))
-    return min(EPS_P_DENSE, solid_m3 / cell_m3)
+    dense = EPS_P_DENSE
+    if scene.debris is not None and scene.debris.packing is not None:
+        from .packing import estimated_max_solid_fraction
+        dense = max(dense, estimated_max_solid_fraction(scene.debris.packing))
+    return min(dense, solid_m3 / cell_m3)
 
 
 def shortest_relaxation_time_s(scene, built):
