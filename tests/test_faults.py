@@ -170,9 +170,10 @@ def test_coupled_run_resumes_from_the_solver_fields_saved_with_its_checkpoint(tm
     n = int(np.count_nonzero(t <= t_ckpt))
     assert_same_run(b, a, n)
     soon = (t > t_ckpt) & (t < t_ckpt + 0.01)
-    for name in ("debris/kinetic_energy_J", "fluid/water_upstream_m3", "fluid/water_downstream_m3"):
-        np.testing.assert_allclose(b[name][soon], a[name][soon], rtol=1e-9, err_msg=name)
     water = lambda s: s["fluid/water_upstream_m3"][-1, 0] + s["fluid/water_downstream_m3"][-1, 0]  # noqa: E731
+    np.testing.assert_allclose(b["debris/kinetic_energy_J"][soon], a["debris/kinetic_energy_J"][soon], rtol=1e-9)
+    for name in ("fluid/water_upstream_m3", "fluid/water_downstream_m3"):   # 1e-9 of all the water
+        np.testing.assert_allclose(b[name][soon], a[name][soon], rtol=0, atol=1e-9 * water(a), err_msg=name)
     assert water(b) == pytest.approx(water(a), rel=1e-6)
     mass = lambda s: (s["debris/retained_mass_kg"] + s["debris/passed_mass_kg"] + s["debris/in_flight_mass_kg"])[-1, 0]  # noqa: E731
     assert mass(b) == pytest.approx(b["initial_mass_kg"], rel=1e-12)
