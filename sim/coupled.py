@@ -78,13 +78,17 @@ class Coupling:
         check_choice("coupling.domain", self.domain, FLUID_DOMAINS.names())
 
 
+def cell_volume_m3(scene):
+    """Volume of one cell of the scene's channel mesh (fluid.case.channel_cells)."""
+    from fluid.case import channel_cells
+    ch = scene.channel
+    return ch.length_m * ch.height_m * ch.width_m / math.prod(channel_cells(ch, scene.fluid.cell_size_m))
+
+
 def densest_cell_solid_fraction(scene, built):
     """max(EPS_P_DENSE, the packed block's reachable density), or all the particles' volume
     in one cell if that is less."""
-    from fluid.case import channel_cells
-    ch = scene.channel
-    cells = math.prod(channel_cells(ch, scene.fluid.cell_size_m))
-    cell_m3 = ch.length_m * ch.height_m * ch.width_m / cells
+    cell_m3 = cell_volume_m3(scene)
     radii = [built.debris_radii_m]
     if built.placed is not None:
         radii.append(np.full(len(built.placed.body_ids), scene.barrier.node.radius_m))
@@ -152,9 +156,7 @@ def check_centre_porosity(scene, built, dt_s):
     4.7 and 11 ms. Returns the message or None."""
     if scene.coupling.porosity != "centre":
         return None
-    from fluid.case import channel_cells
-    ch = scene.channel
-    cell_m3 = ch.length_m * ch.height_m * ch.width_m / math.prod(channel_cells(ch, scene.fluid.cell_size_m))
+    cell_m3 = cell_volume_m3(scene)
     v_p_m3 = 4.0 / 3.0 * math.pi * float(built.debris_radii_m.max()) ** 3
     interval_s = scene.coupling.interval_steps * dt_s
     speed = v_p_m3 / (cell_m3 ** (2.0 / 3.0) * interval_s)

@@ -123,6 +123,14 @@ def ladder_points(runs, measure):
             if r["err"] and d not in ("finest", "base_noise") and knob_of(d) not in ("weak_breakage", "scatter")]
 
 
+def relative_spread(values):
+    """(mean, (max - min) / |mean|, sample std / |mean|); the spreads absolute if the mean is 0."""
+    v = np.asarray(values, float)
+    mean = float(np.mean(v))
+    scale = abs(mean) or 1.0
+    return mean, float(np.ptp(v)) / scale, float(np.std(v, ddof=1)) / scale if len(v) > 1 else 0.0
+
+
 def seed_spreads(runs):
     """{fidelity: ({metric: (mean, (max - min) / mean, std / mean)}, members)} over the
     ``seed_<fidelity>_<seed>`` rows: the same settings on different packings."""
@@ -134,13 +142,7 @@ def seed_spreads(runs):
     for fidelity, ms in sorted(groups.items()):
         if len(ms) < 2:
             continue
-        stats = {}
-        for k in RELATIVE:
-            v = np.array([m[k] for m in ms], float)
-            mean = float(np.mean(v))
-            stats[k] = ((mean, float(np.ptp(v)) / abs(mean), float(np.std(v, ddof=1)) / abs(mean)) if mean
-                        else (mean, np.nan, np.nan))
-        out[fidelity] = (stats, len(ms))
+        out[fidelity] = ({k: relative_spread([m[k] for m in ms]) for k in RELATIVE}, len(ms))
     return out
 
 
@@ -150,10 +152,7 @@ def quick_spread(runs):
     group = [r["m"] for d, r in runs.items() if d == "preset_quick" or knob_of(d) == "scatter"]
     if len(group) < 2:
         return None, 0
-    out = {}
-    for k in RELATIVE:
-        v = np.array([m[k] for m in group], float)
-        out[k] = float(np.ptp(v) / abs(np.mean(v))) if np.mean(v) else float(np.ptp(v))
+    out = {k: relative_spread([m[k] for m in group])[1] for k in RELATIVE}
     out["design"] = max(out["peak_impact_N"], out["retained_mass_kg"])
     out["design_smoothed"] = max(out["peak_impact_smoothed_N"], out["retained_mass_kg"])
     return out, len(group)

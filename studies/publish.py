@@ -47,7 +47,8 @@ def machine():
 
 
 def folder_for(study, kind, table_name):
-    """``<kind>`` for params.table, ``<kind>_<stem>`` for another table (as run_study.sh)."""
+    """``<kind>`` for params.table, ``<kind>_<stem>`` for another table (run_study.sh's results
+    folder too)."""
     stem = os.path.splitext(table_name)[0]
     return os.path.join(study, kind if stem == "params" else f"{kind}_{stem}")
 

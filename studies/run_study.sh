@@ -13,8 +13,7 @@ table=$study/$table_name
 if [ "$table_name" = params.table ]; then
   table=$(cd "$repo" && /usr/bin/python3 -c "from studies.runs import default_table; print(default_table('$study'))")
 fi
-out=$study/results
-[ "$table_name" = params.table ] || out=$study/results_${table_name%.table}
+out=$(cd "$repo" && /usr/bin/python3 -c "from studies.publish import folder_for; print(folder_for('$study', 'results', '$table_name'))")
 mkdir -p "$out" && cd "$out"
 if lines=$(/usr/bin/python3 -m studies.pending "$study" . --table "$table"); then
   start=$(date +%s)
