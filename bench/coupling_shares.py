@@ -30,7 +30,7 @@ def main(preset="test", cell_size_m=0.075):
     dem = sum(v for k, v in engines.items() if k not in ("fluid_coupling",))
     out = {"preset": preset, "cell_size_m": cell_size_m, "cells": c.mesh.n_cells,
            "bodies": int(len(c.all_ids)), "exchanges": c.exchanges,
-           "interval_steps": built.scene.coupling.interval_steps, "wall_total_s": total,
+           "interval_steps": built.coupling_interval_steps, "wall_total_s": total,
            "fluid_solver_s": c.wall["fluid_s"], "coupling_own_s": coupling_own,
            "coupling_gather_s": c.wall["gather_s"], "coupling_exchange_s": c.wall["exchange_s"],
            "dem_engines_s": dem, "engines_s": engines,

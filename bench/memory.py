@@ -35,7 +35,7 @@ def point(preset):
     p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS[preset], "preset": preset,
          "fluid": "mixture", "out_dir": tempfile.mkdtemp(prefix="memory_")}
     built = build(debris_impact.scene_from_params(p))
-    steps = 3 * built.scene.coupling.interval_steps
+    steps = 3 * built.coupling_interval_steps
     t1 = time.time()
     O.run(steps, True)
     s_per_step = (time.time() - t1) / steps

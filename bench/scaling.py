@@ -56,7 +56,7 @@ def fluid_point(cell_size_m):
     from sim.build import build
     out_dir = tempfile.mkdtemp(prefix="scaling_fluid_")
     built = build(debris_impact.scene_from_params(_params(out_dir, fluid="mixture", cell_size_m=cell_size_m)))
-    c, interval = built.coupling, built.scene.coupling.interval_steps
+    c, interval = built.coupling, built.coupling_interval_steps
     O.run(10 * interval, True)
     fluid0, own0, n0 = c.wall["fluid_s"], c.wall["gather_s"] + c.wall["exchange_s"], c.exchanges
     t0 = time.perf_counter()

@@ -1,7 +1,8 @@
 """Fluid-particle coupling physics, pure numpy (SPEC "Fluid-particle forces").
 
     registry.Registry                      named model families with a `none` member
-    drag.DRAG_LAWS                         koch_hill (default), di_felice, schiller_naumann, none
+    drag.DRAG_LAWS                         koch_hill (default, model B), koch_hill_eq9_model_a (the paper's
+                                           literal Eq. 9), di_felice, wen_yu, none
     porosity.POROSITY_METHODS              divided (default), centre, none; fluid_fraction()
     buoyancy.BUOYANCY_MODELS               archimedes (default), pressure_gradient, none
     mapping.BoxMesh                        points -> blockMesh cells, verify_cells()

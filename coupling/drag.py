@@ -1,23 +1,28 @@
-"""Drag laws in implicit-coefficient form (SPEC "Fluid-particle forces").
+"""Drag laws, each returning the coefficient of the model the solver solves (SPEC "Fluid-
+particle forces").
 
-Every law is a pure, vectorised function beta(eps_p, re_p, mu_f_Pa_s, d_m) -> beta [kg/m3/s],
-so that the drag on one particle is
+Every law is a pure, vectorised function k(eps_p, re_p, mu_f_Pa_s, d_m) -> k [kg/m3/s], the
+drag per unit particle volume and unit slip, so that the drag on one particle is
 
-    F_d = V_p * beta / eps_p * (U_f - U_p)                           (SPEC Eq. 9, V_p corrected)
+    F_d = V_p k (U_f - U_p),         Ksl = sum V_p k / V_cell            (the solver's term)
 
 with eps_p the solid fraction, eps_f = 1 - eps_p, and the particle Reynolds number of the SPEC
 
-    Re_p = eps_f * rho_f * d * |U_f - U_p| / mu_f                    (superficial slip velocity).
+    Re_p = eps_f rho_f d |U_f - U_p| / mu_f                          (superficial slip velocity).
 
-Laws written as a per-particle force F = f * (U_f - U_p) convert with beta = eps_p * f / V_p.
-For a drag coefficient law, F = 1/2 Cd rho_f (pi d^2/4) eps_f^2 |dU| dU * eps_f^-chi, and
-rho_f |dU| = Re_p mu_f / (eps_f d) gives f = (pi/8) (Cd Re_p) mu_f d eps_f^(1-chi), hence
+Model B. debrisInterFoam solves -grad p with the full rho g, and the particles feel only
+Archimedes' buoyancy, so the drag must carry the whole fluid-particle force, the part that
+acts through the pressure gradient included. A model-A coefficient beta_A (the two-fluid
+form, F = V_p beta_A / eps_p (U_f - U_p), with -V_p grad p on the particle) becomes
+k = beta_A / (eps_p eps_f) (Zhou et al., J. Fluid Mech. 661, 2010; CFDEM's model B).
+For drag-coefficient laws, beta_A/eps_p = (3/4) (Cd Re_p) mu_f eps_f^(1 - chi) / d^2
+(F_A = 1/2 Cd rho_f (pi d^2/4) eps_f^(2 - chi) |dU| dU, rho_f |dU| = Re_p mu_f / (eps_f d)), so
 
-    beta = (3/4) * (Cd Re_p) * mu_f * eps_p * eps_f^(1 - chi) / d^2.                (*)
+    k = (3/4) (Cd Re_p) mu_f eps_f^(-chi) / d^2.                                        (*)
 
-Cd Re_p is finite at Re_p = 0 for every law here, so (*) has no 0/0 in the creeping limit.
-Every law tends to beta ~ eps_p as eps_p -> 0, so beta/eps_p has a finite dilute limit:
-EPS_P_FLOOR is the smallest eps_p at which the exchange evaluates a law.
+Cd Re_p is finite at Re_p = 0 and every k is finite at eps_p = 0 (Stokes: k = 18 mu / d^2).
+``koch_hill_eq9_model_a`` is the paper's literal Eq. 9-10, kept to show its effect beside the
+consistent default.
 """
 import math
 
@@ -29,8 +34,6 @@ from .registry import Registry
 
 DRAG_LAWS = Registry("drag law")
 DEFAULT_DRAG = "koch_hill"
-# beta/eps_p is evaluated at eps_p >= this (Koch-Hill's sqrt(eps_p) term: relative 2e-7)
-EPS_P_FLOOR = 1e-14
 
 
 def reynolds_number(eps_f, rho_f_kg_m3, d_m, slip_m_s, mu_f_Pa_s):
@@ -62,11 +65,23 @@ def koch_hill_f3(eps_p):
     return 0.0673 + 0.212 * e + 0.0232 / (1 - e) ** 5
 
 
+def koch_hill_f(eps_p, re_p):
+    """Koch & Hill's F = F0 + F3 Re_p / 2: the force per particle over Stokes' at the superficial slip."""
+    return koch_hill_f0(eps_p) + 0.5 * koch_hill_f3(eps_p) * np.asarray(re_p, float)
+
+
 @DRAG_LAWS.register("koch_hill")
 def koch_hill(eps_p, re_p, mu_f_Pa_s, d_m):
-    """beta = 18 mu eps_f^2 eps_p / d^2 (F0 + F3 Re_p / 2), Koch & Hill, J. Fluid Mech. 448 (2001)."""
+    """k = 18 mu eps_f F / d^2, Koch & Hill, J. Fluid Mech. 448 (2001), model B (SPEC: Eq. 9 over eps_f)."""
     e, r, ef = _arrays(eps_p, re_p)
-    return 18 * mu_f_Pa_s * ef ** 2 * e / d_m ** 2 * (koch_hill_f0(e) + 0.5 * koch_hill_f3(e) * r)
+    return 18 * mu_f_Pa_s * ef * koch_hill_f(e, r) / d_m ** 2
+
+
+@DRAG_LAWS.register("koch_hill_eq9_model_a")
+def koch_hill_eq9_model_a(eps_p, re_p, mu_f_Pa_s, d_m):
+    """k = beta / eps_p = 18 mu eps_f^2 F / d^2, the paper's literal Eq. 9-10 (model A: eps_f x the whole force in this solver)."""
+    e, r, ef = _arrays(eps_p, re_p)
+    return 18 * mu_f_Pa_s * ef ** 2 * koch_hill_f(e, r) / d_m ** 2
 
 
 def di_felice_chi(re_p):
@@ -79,13 +94,13 @@ def di_felice_chi(re_p):
 
 @DRAG_LAWS.register("di_felice")
 def di_felice(eps_p, re_p, mu_f_Pa_s, d_m):
-    """beta = 3/4 (0.63 sqrt(Re_p) + 4.8)^2 mu eps_p eps_f^(1-chi) / d^2, Di Felice, Int. J. Multiphase Flow 20 (1994), Cd = (0.63 + 4.8/sqrt(Re_p))^2 in (*)."""
-    e, r, ef = _arrays(eps_p, re_p)
+    """k = 3/4 (0.63 sqrt(Re_p) + 4.8)^2 mu eps_f^-chi / d^2, Di Felice, Int. J. Multiphase Flow 20 (1994), in (*)."""
+    _, r, ef = _arrays(eps_p, re_p)
     cd_re = (0.63 * np.sqrt(r) + 4.8) ** 2          # Cd Re_p
-    return 0.75 * cd_re * mu_f_Pa_s * e * ef ** (1 - di_felice_chi(r)) / d_m ** 2
+    return 0.75 * cd_re * mu_f_Pa_s * ef ** -di_felice_chi(r) / d_m ** 2
 
 
-SN_CHI = 3.7        # voidage exponent of schiller_naumann (Wen & Yu's, constant chi in (*))
+WEN_YU_CHI = 3.65       # Wen & Yu: F_A is the single-sphere drag at the superficial slip x eps_f^-3.65
 
 
 def schiller_naumann_cd_re(re_p):
@@ -94,38 +109,38 @@ def schiller_naumann_cd_re(re_p):
     return np.where(r < 1000, 24 * (1 + 0.15 * r ** 0.687), 0.44 * r)
 
 
-@DRAG_LAWS.register("schiller_naumann")
-def schiller_naumann(eps_p, re_p, mu_f_Pa_s, d_m):
-    """beta = 3/4 Cd Re_p mu eps_p eps_f^(1-3.7) / d^2, Cd of Schiller & Naumann (1933) at Re_p, voidage eps_f^-3.7 of Wen & Yu (1966), in (*)."""
-    e, r, ef = _arrays(eps_p, re_p)
-    return 0.75 * schiller_naumann_cd_re(r) * mu_f_Pa_s * e * ef ** (1 - SN_CHI) / d_m ** 2
+@DRAG_LAWS.register("wen_yu")
+def wen_yu(eps_p, re_p, mu_f_Pa_s, d_m):
+    """k = 3/4 Cd Re_p mu eps_f^-3.65 / d^2, Wen & Yu, Chem. Eng. Prog. Symp. Ser. 62 (1966), Cd of Schiller & Naumann, in (*)."""
+    _, r, ef = _arrays(eps_p, re_p)
+    return 0.75 * schiller_naumann_cd_re(r) * mu_f_Pa_s * ef ** -WEN_YU_CHI / d_m ** 2
 
 
 @DRAG_LAWS.register("none")
 def no_drag(eps_p, re_p, mu_f_Pa_s, d_m):
-    """beta = 0: no drag."""
+    """k = 0: no drag."""
     e, r, _ = _arrays(eps_p, re_p)
     return np.zeros(np.broadcast(e, r).shape)
 
 
 def drag_law(name):
-    """The beta function registered as name (ParameterError listing the valid ones otherwise)."""
+    """The k function registered as name (ParameterError listing the valid ones otherwise)."""
     return DRAG_LAWS.get(name)
 
 
 def particle_drag_coefficient(law, eps_p, slip_m_s, d_m, rho_f_kg_m3, mu_f_Pa_s):
-    """(c [N s/m], beta [kg/m3/s], Re_p) with F_d = c (U_f - U_p), c = V_p beta / eps_p, for
-    particles of diameter d_m, slip speed |U_f - U_p| slip_m_s, eps_p floored at EPS_P_FLOOR."""
+    """(c [N s/m], k [kg/m3/s], Re_p) with F_d = c (U_f - U_p), c = V_p k, for particles of
+    diameter d_m at slip speed |U_f - U_p| slip_m_s."""
     fn = drag_law(law) if isinstance(law, str) else law
-    e = np.maximum(np.asarray(eps_p, float), EPS_P_FLOOR)
+    e = np.asarray(eps_p, float)
     d = np.asarray(d_m, float)
     re = reynolds_number(1 - e, rho_f_kg_m3, d, slip_m_s, mu_f_Pa_s)
-    beta = fn(e, re, mu_f_Pa_s, d)
-    return math.pi / 6 * d ** 3 * beta / e, beta, re
+    k = fn(e, re, mu_f_Pa_s, d)
+    return math.pi / 6 * d ** 3 * k, k, re
 
 
 def drag_per_particle(law, eps_p, u_f_m_s, u_p_m_s, d_m, rho_f_kg_m3, mu_f_Pa_s):
-    """F_d [N] (N, 3) = V_p beta / eps_p (U_f - U_p) of particles of diameter d_m."""
+    """F_d [N] (N, 3) = V_p k (U_f - U_p) of particles of diameter d_m."""
     du = np.asarray(u_f_m_s, float) - np.asarray(u_p_m_s, float)
     c, _, _ = particle_drag_coefficient(law, eps_p, np.linalg.norm(du, axis=-1), d_m,
                                         rho_f_kg_m3, mu_f_Pa_s)
@@ -140,31 +155,30 @@ def stokes_relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s):
 def relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, law=DEFAULT_DRAG, eps_p=0.0, re_p=0.0):
     """tau_p [s]: how fast the explicit drag relaxes a particle's slip at (eps_p, Re_p).
 
-    A particle of mass m = rho_p V_p feels F(w) = c(w) w along its slip w = U_f - U_p,
-    c = V_p beta / eps_p (Eq. 9). The exchange holds F(w_n) over a coupling interval dt_c
-    with the fluid velocity frozen, a forward-Euler step of m dw/dt = -F(w) + (fixed forces),
-    so a perturbation of the slip about its balance evolves as
-        dw_{n+1} = (1 - dt_c / tau_p) dw_n,   m / tau_p = dF/dw = V_p (beta + w dbeta/dw) / eps_p,
-    the largest eigenvalue of the Jacobian of the vector drag (across the slip it is
-    V_p beta / eps_p, smaller). Re_p is proportional to w, so w dbeta/dw = Re_p dbeta/dRe_p:
-        tau_p = rho_p eps_p / (beta + Re_p dbeta/dRe_p).
+    A particle of mass m = rho_p V_p feels F(w) = V_p k(w) w along its slip w = U_f - U_p.
+    The exchange holds F(w_n) over a coupling interval dt_c with the fluid velocity frozen, a
+    forward-Euler step of m dw/dt = -F(w) + (fixed forces), so a perturbation of the slip
+    about its balance evolves as
+        dw_{n+1} = (1 - dt_c / tau_p) dw_n,   m / tau_p = dF/dw = V_p (k + w dk/dw),
+    the largest eigenvalue of the Jacobian of the vector drag (across the slip it is V_p k,
+    smaller). Re_p is proportional to w, so w dk/dw = Re_p dk/dRe_p:
+        tau_p = rho_p / (k + Re_p dk/dRe_p).
     The update relaxes monotonically for dt_c <= tau_p, oscillates (decaying) up to 2 tau_p
-    and diverges beyond. At Re_p -> 0 this is rho_p eps_p / beta (rho_p d^2 / (18 mu_f) with
-    Stokes' beta = 18 mu_f eps_p / d^2); where the inertial term dominates (Koch-Hill's
-    F3 Re_p / 2) it is half of rho_p eps_p / beta. Re_p dbeta/dRe_p is a central difference in
-    ln Re_p (relative step 1e-4: error ~1e-8). inf for law none."""
+    and diverges beyond. At Re_p -> 0 and eps_p -> 0 this is Stokes' rho_p d^2 / (18 mu_f);
+    where the inertial term dominates (Koch-Hill's F3 Re_p / 2) it is half of rho_p / k.
+    Re_p dk/dRe_p is a central difference in ln Re_p (relative step 1e-4: error ~1e-8).
+    inf for law none."""
     fn = drag_law(law) if isinstance(law, str) else law
-    e = np.maximum(np.asarray(eps_p, float), EPS_P_FLOOR)
+    e = np.asarray(eps_p, float)
     d = np.asarray(d_m, float)
     re = np.asarray(re_p, float)
     h = 1e-4
-    beta = fn(e, re, mu_f_Pa_s, d)
+    k = fn(e, re, mu_f_Pa_s, d)
     up, down = fn(e, re * math.exp(h), mu_f_Pa_s, d), fn(e, re * math.exp(-h), mu_f_Pa_s, d)
-    re_dbeta = (up - down) / (2 * h)
-    tangent = beta + re_dbeta
-    rho_eps = np.asarray(rho_p_kg_m3, float) * e
+    tangent = k + (up - down) / (2 * h)
+    rho = np.asarray(rho_p_kg_m3, float)
     with np.errstate(divide="ignore"):
-        return np.where(tangent > 0, rho_eps / np.where(tangent > 0, tangent, 1.0), np.inf)
+        return np.where(tangent > 0, rho / np.where(tangent > 0, tangent, 1.0), np.inf)
 
 
 def shortest_relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, rho_f_kg_m3, law, eps_p, max_slip_m_s):

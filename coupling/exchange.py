@@ -8,7 +8,7 @@ Interpolation. Each inside particle i has cell weights w_ic (porosity.CellWeight
 the centre's cell for centre/none, the sample fractions for divided), sum_c w_ic = 1. It sees the
 weighted means of the cell quantities: U_i = sum_c w_ic U_c, and likewise eps_p = 1 - eps_f
 (clamped), rho and mu of the mixture (alpha rho_w + (1 - alpha) rho_a, same for mu) and grad p.
-Its drag is F_i = c_i (U_i - u_i), c_i = V_p beta_i / eps_p,i [N s/m].
+Its drag is F_i = c_i (U_i - u_i), c_i = V_p k_i [N s/m], k the drag law's model-B coefficient.
 
 Momentum consistency. The coefficient is spread with the same weights:
     Ksl_c V_c = sum_i w_ic c_i,        Ksl_c V_c Us_c = sum_i w_ic c_i u_i.
@@ -17,8 +17,9 @@ Then the drag the fluid feels in the solver, -Ksl (U - Us) per unit volume, sums
                                  = sum_i c_i (U_i - u_i) = sum_i F_i,
 so the fluid gets exactly minus the particles' drag, to rounding, for any weights summing to 1.
 
-Model B (SPEC): only the drag is exchanged; the solver keeps the full rho g, which together with
-eps_f rho g is the reaction of archimedes buoyancy (buoyancy.py). Particles whose centre is
+Model B (SPEC): only the drag is exchanged, and it carries the whole fluid-particle force
+(drag.py); the solver keeps the full rho g, which together with eps_f rho g is the reaction of
+archimedes buoyancy (buoyancy.py). Particles whose centre is
 outside the mesh contribute nothing, feel nothing and are counted (n_outside).
 """
 from dataclasses import dataclass
@@ -38,12 +39,12 @@ class ExchangeResult:
     # per cell (solver order)
     eps_f: np.ndarray               # (n,) clamped to [eps_f_min, 1]: send to the solver
     eps_f_unclamped: np.ndarray     # (n,)
-    k_sl_kg_m3_s: np.ndarray        # (n,) Ksl = sum_i w_ic V_p beta / eps_p / V_cell
+    k_sl_kg_m3_s: np.ndarray        # (n,) Ksl = sum_i w_ic V_p k_i / V_cell
     u_s_m_s: np.ndarray             # (n, 3) Ksl-weighted mean particle velocity (0 where Ksl = 0)
     # per particle
     drag_N: np.ndarray              # (N, 3)
     buoyancy_N: np.ndarray          # (N, 3)
-    beta_kg_m3_s: np.ndarray        # (N,)
+    k_drag_kg_m3_s: np.ndarray      # (N,) the drag law's k: F_d = V_p k (U_f - U_p)
     eps_p: np.ndarray               # (N,) solid fraction the particle sees
     re_p: np.ndarray                # (N,)
     u_f_seen_m_s: np.ndarray        # (N, 3) fluid velocity the particle sees
@@ -111,11 +112,11 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
 
     N = r.shape[0]
     c = np.zeros(N)
-    beta = np.zeros(N)
+    k_drag = np.zeros(N)
     re = np.zeros(N)
     if ins.any():
         slip = np.linalg.norm(u_seen[ins] - u_p[ins], axis=1)
-        c[ins], beta[ins], re[ins] = particle_drag_coefficient(
+        c[ins], k_drag[ins], re[ins] = particle_drag_coefficient(
             drag_fn, eps_p[ins], slip, 2 * r[ins], rho_i[ins], mu_i[ins])
     drag_N = c[:, None] * (u_seen - u_p)
 
@@ -131,6 +132,6 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     if ins.any():
         buoy[ins] = buoy_fn(v_p[ins], rho_i[ins], None if gp_i is None else gp_i[ins], g)
 
-    return ExchangeResult(por.eps_f, por.eps_f_unclamped, kv / v_cell, u_s, drag_N, buoy, beta,
+    return ExchangeResult(por.eps_f, por.eps_f_unclamped, kv / v_cell, u_s, drag_N, buoy, k_drag,
                           np.where(ins, eps_p, 0.0), re, u_seen, ins, por.n_outside,
                           por.n_clamped, w, v_cell, u_f)

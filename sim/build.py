@@ -53,6 +53,7 @@ class Built:
     cpu_before_resume_s: float = 0.0
     resumed_at_s: float = None
     coupling: object = None
+    coupling_interval_steps: int = 0
     watchdog: object = None
     started_wall: float = 0.0
     started_cpu_s: float = 0.0
@@ -368,14 +369,15 @@ def build(scene, reporters=None, fluid_restart_s=None):
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s                       # the coupling interval is a number of DEM steps
     if scene.fluid is not None:
-        from .coupled import FluidCoupling, check_centre_porosity, check_interval
+        from .coupled import FluidCoupling, check_centre_porosity, check_interval, interval_steps_for
+        built.coupling_interval_steps = interval_steps_for(scene, built, built.dt_s)
         check_interval(scene, built, built.dt_s)     # before the solver starts
         check_centre_porosity(scene, built, built.dt_s)
         base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
             tempfile.mkdtemp(prefix="debrisflow_")
         built.coupling = FluidCoupling(scene, built, base + "_fluid", restart_time_s=fluid_restart_s)
         engines.append(PyRunner(command="_debrisflow_built.coupling()",
-                                iterPeriod=scene.coupling.interval_steps, initRun=True,
+                                iterPeriod=built.coupling_interval_steps, initRun=True,
                                 label="fluid_coupling"))  # at step 0 too: no interval without fluid
     if scene.outputs.h5_path:
         _check_free_space(scene, len(O.bodies))

@@ -44,7 +44,7 @@ def _python_state(built):
         state["debris"] = {"alive": d.alive.copy(), "passed_mass_kg": d.passed_mass_kg,
                            "passed_count": dict(d.passed_count)}
     if built.coupling is not None:   # only at an exchange are the solver's fields saved with it
-        at_exchange = O.iter % built.scene.coupling.interval_steps == 0
+        at_exchange = O.iter % built.coupling_interval_steps == 0
         state["coupling"] = built.coupling.checkpoint_state() if at_exchange else None
     if built.dispatcher is not None:
         state["next_due_s"] = list(built.dispatcher.next_due_s)

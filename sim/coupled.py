@@ -19,6 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coupling.buoyancy import BUOYANCY_MODELS, DEFAULT_BUOYANCY
+from coupling.drag import DEFAULT_DRAG, DRAG_LAWS
+from coupling.porosity import DEFAULT_POROSITY, POROSITY_METHODS
 from coupling.registry import Registry
 
 from .validate import ParameterError, check_choice, check_int
@@ -55,23 +58,21 @@ def tank_domain(case_dir, channel, spec):
 
 @dataclass(frozen=True)
 class Coupling:
-    """How grains and fluid exchange: every ``interval_steps`` DEM steps, with the drag law,
-    porosity method and buoyancy model named (registries in ``coupling``), in the fluid
-    domain named (``FLUID_DOMAINS``: "channel" or "tank"). An interval beyond the explicit
+    """How grains and fluid exchange: every ``interval_steps`` DEM steps (0: the longest whole
+    number of steps within the shortest particle relaxation time, ``interval_steps_for``), with
+    the drag law, porosity method and buoyancy model named (registries in ``coupling``), in the
+    fluid domain named (``FLUID_DOMAINS``: "channel" or "tank"). An interval beyond the explicit
     drag's stability limit is refused unless ``force_interval`` (``check_interval``)."""
-    interval_steps: int = 100
-    drag: str = "koch_hill"
-    porosity: str = "centre"
-    buoyancy: str = "archimedes"
+    interval_steps: int = 0
+    drag: str = DEFAULT_DRAG
+    porosity: str = DEFAULT_POROSITY
+    buoyancy: str = DEFAULT_BUOYANCY
     domain: str = "channel"
     step_timeout_s: float = 60.0
     force_interval: bool = False
 
     def __post_init__(self):
-        from coupling.buoyancy import BUOYANCY_MODELS
-        from coupling.drag import DRAG_LAWS
-        from coupling.porosity import POROSITY_METHODS
-        check_int("coupling.interval_steps", self.interval_steps, lo=1)
+        check_int("coupling.interval_steps", self.interval_steps, lo=0)
         check_choice("coupling.drag", self.drag, DRAG_LAWS.names())
         check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
         check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
@@ -116,13 +117,21 @@ def shortest_relaxation_time_s(scene, built):
                         scene.debris.max_impact_speed_m_s) for rho, d in bodies)
 
 
+def interval_steps_for(scene, built, dt_s):
+    """The coupling interval in DEM steps: ``coupling.interval_steps``, or when that is 0 the
+    longest whole number of steps within the shortest tau_p (at least 1)."""
+    if scene.coupling.interval_steps:
+        return scene.coupling.interval_steps
+    return max(1, int(shortest_relaxation_time_s(scene, built) / dt_s))
+
+
 def check_interval(scene, built, dt_s):
-    """Refuse (ParameterError) a coupling interval beyond the explicit drag's stability
-    limit 2 tau_p (``shortest_relaxation_time_s``) unless ``coupling.force_interval`` (then
-    warn); warn above tau_p, where the slip overshoots. Prints the interval, tau_p and their
-    ratio; returns the warning message or None."""
+    """Refuse (ParameterError) a coupling interval (``built.coupling_interval_steps``) beyond
+    the explicit drag's stability limit 2 tau_p (``shortest_relaxation_time_s``) unless
+    ``coupling.force_interval`` (then warn); warn above tau_p, where the slip overshoots.
+    Prints the interval, tau_p and their ratio; returns the warning message or None."""
     from coupling.drag import coupling_interval_ok
-    steps = scene.coupling.interval_steps
+    steps = built.coupling_interval_steps
     interval_s = steps * dt_s
     tau = shortest_relaxation_time_s(scene, built)
     print(f"[coupling] every {steps} DEM steps = {interval_s:.3g} s; shortest particle "
@@ -158,7 +167,7 @@ def check_centre_porosity(scene, built, dt_s):
         return None
     cell_m3 = cell_volume_m3(scene)
     v_p_m3 = 4.0 / 3.0 * math.pi * float(built.debris_radii_m.max()) ** 3
-    interval_s = scene.coupling.interval_steps * dt_s
+    interval_s = built.coupling_interval_steps * dt_s
     speed = v_p_m3 / (cell_m3 ** (2.0 / 3.0) * interval_s)
     limit = scene.debris.max_impact_speed_m_s
     if speed <= limit:
@@ -205,17 +214,20 @@ class FluidCoupling:
         self.last_ids = np.zeros(0, dtype=np.int64)
         self.error = None
         self.exchanges = 0
+        self.initial_water_m3 = math.nan  # the block's pore water as the first exchange fills it
         self.wall = {"gather_s": 0.0, "exchange_s": 0.0, "fluid_s": 0.0}
         self.write_fields_at_iter = None    # the exchange that ends there writes the fluid's fields
 
     def checkpoint_state(self):
         """What the next exchange needs besides the solver's fields (written at the same time)."""
         return {"u_f": self.u_f, "alpha": self.alpha, "grad_p": self.grad_p,
-                "exchanges": self.exchanges, "wall": dict(self.wall)}
+                "exchanges": self.exchanges, "wall": dict(self.wall),
+                "initial_water_m3": self.initial_water_m3}
 
     def restore(self, state):
         self.u_f, self.alpha, self.grad_p = state["u_f"], state["alpha"], state["grad_p"]
         self.exchanges, self.wall = state["exchanges"], dict(state["wall"])
+        self.initial_water_m3 = state["initial_water_m3"]
 
     def case_alpha(self):
         """The initial water fraction per cell, as the case writer set it."""
@@ -224,7 +236,7 @@ class FluidCoupling:
 
     def interval_s(self):
         from yade import O
-        return self.settings.interval_steps * O.dt
+        return self.built.coupling_interval_steps * O.dt
 
     def _alive(self):
         acc = self.built.debris
@@ -250,7 +262,9 @@ class FluidCoupling:
                                   grad_p_Pa_m=self.grad_p, drag=self.settings.drag,
                                   porosity=self.settings.porosity, buoyancy=self.settings.buoyancy)
             t2 = time.perf_counter()
-            write = self.write_fields_at_iter == O.iter + self.settings.interval_steps
+            if self.exchanges == 0:     # the solver starts from these eps_f and the case's alpha
+                self.initial_water_m3 = float(np.sum(self.alpha * ex.eps_f) * self.mesh.cell_volume_m3)
+            write = self.write_fields_at_iter == O.iter + self.built.coupling_interval_steps
             self.state = self.client.step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
                                           ex.u_s_m_s, set_epsf=self.exchanges == 0, write=write)
             t3 = time.perf_counter()

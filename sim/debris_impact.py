@@ -1,4 +1,4 @@
-"""The dry debris-flow impact of the paper's Fig. 4 (Section 3), as a scene from parameters.
+"""The debris-flow impact of the paper's Fig. 4 (Section 3), as a scene from parameters.
 
 A bi-disperse block (L1 x H1 x W1 at the upstream end) released down the channel tilted by
 theta, onto a barrier across the channel at x = L2, anchored to the bed and both side walls.
@@ -13,9 +13,10 @@ Presets (their numerics measured on the accuracy-cost study's scene, studies/acc
 reference/summary.md: CPU time against the finest settings' 1,135 s, and the error of the
 50 ms peak / stationary force / retained mass against the finest run, where the flow's own
 scatter is 11-17 % / 7-16 % / 0.9 %)
-- ``paper``: Table 1 geometry and grain sizes (6,748 grains at phi 0.4983), 7.5 s, at the
-  quick numerics (automatic step x 0.5, 0.15 m cells, an exchange every 100 steps). The
-  paper's own steps: add ``dt_s`` 5e-7 and ``coupling_interval_steps`` 10.
+- ``paper``: the paper's Table 1 case, a mixture: Table 1 geometry and grain sizes (6,748
+  grains at phi 0.4983, their pores filled with water), 7.5 s, at the quick numerics
+  (automatic step x 0.5, 0.15 m cells, the automatic coupling interval). The paper's own
+  steps: add ``dt_s`` 5e-7 and ``coupling_interval_steps`` 10; its dry twin: ``fluid 'dry'``.
 - ``quick``: lengths scaled by 1/2 with the grain sizes kept (so about 1/8 of the grains and
   the same contact physics), simulated time scaled by sqrt(1/2) (Froude similarity: the
   flow's velocities scale with sqrt(g L), times with sqrt(L / g)); the net's spacing and
@@ -41,6 +42,7 @@ import math
 from barrier_builders.parallel_bond import BondProperties
 
 from .contacts import DEBRIS, WALL
+from .coupled import Coupling
 from .geometry import Channel
 from .packing import DebrisSpec
 from .scene import Barrier, Debris, Outputs, RunControl, Scene, Walls
@@ -53,13 +55,14 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 bond_k_n_per_area_N_m3=2e8, bond_strength_Pa=1e8, end_time_s=7.5, dt_s=0.0,
                 dt_safety=0.5, max_impact_speed_m_s=10.0, report_interval_s=0.005,
                 snapshot_interval_s=0.25, out_dir=".", tag="",
-                fluid="dry", cell_size_m=0.15, coupling_interval_steps=100, drag_law="koch_hill",
-                porosity_method="divided", buoyancy_model="archimedes", fluid_max_co=0.5,
+                fluid="dry", cell_size_m=0.15, coupling_interval_steps=Coupling.interval_steps,
+                drag_law=Coupling.drag, porosity_method=Coupling.porosity,
+                buoyancy_model=Coupling.buoyancy, fluid_max_co=0.5,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
                 initial_speed_m_s=0.0, force_coupling_interval=False)
 PRESETS = {
-    "paper": {},
+    "paper": dict(fluid="mixture"),
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
                   block_length_m=0.6, block_height_m=0.525, barrier_x_m=3.0,
                   barrier_height_m=0.74, end_time_s=5.3, snapshot_interval_s=0.25),
@@ -106,7 +109,6 @@ def scene_from_params(p):
     fluid = coupling = None
     if p["fluid"] == "mixture":
         from fluid.spec import FluidSpec
-        from .coupled import Coupling
         # surface tension off by default: the capillary length (2.7 mm) is far below the cells,
         # where it would only drive parasitic currents
         fluid = FluidSpec(cell_size_m=p["cell_size_m"], max_co=p["fluid_max_co"],

@@ -97,7 +97,7 @@ def run(built, end_time_s=None, progress=True):
         steps = min(steps, cap)
     # a coupled run stops only where an exchange is due (the fluid then stands at the DEM's
     # time), so that a checkpoint there holds both
-    unit = built.scene.coupling.interval_steps if built.coupling is not None else 1
+    unit = built.coupling_interval_steps if built.coupling is not None else 1
     poll = unit * max(1, math.ceil(POLL_STEPS / unit))
     ckpt_every = 0
     if scene.run.checkpoint_interval_s > 0:

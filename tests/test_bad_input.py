@@ -58,8 +58,8 @@ def test_unknown_names_list_the_valid_ones():
     refused(lambda: debris_impact.scene_from_params(impact_params(preset="fast")), "preset", "fast", "quick")
 
 
-@pytest.mark.parametrize("value", [0, -3, 2.5])
-def test_coupling_interval_must_be_a_positive_integer(value):
+@pytest.mark.parametrize("value", [-1, -3, 2.5])
+def test_coupling_interval_must_be_a_non_negative_integer(value):
     refused(lambda: Coupling(interval_steps=value), "coupling.interval_steps", repr(value))
 
 
@@ -141,7 +141,7 @@ def test_centre_porosity_warns_when_a_crossing_grain_outruns_the_flow(steps, war
     p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["study"], "preset": "study",
          "fluid": "mixture", "porosity_method": "centre", "coupling_interval_steps": steps}
     scene = debris_impact.scene_from_params(p)
-    built = types.SimpleNamespace(debris_radii_m=np.array([0.02, 0.04]))
+    built = types.SimpleNamespace(debris_radii_m=np.array([0.02, 0.04]), coupling_interval_steps=steps)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         msg = check_centre_porosity(scene, built, 2.63e-5)

@@ -33,7 +33,7 @@ def test_exchange_conserves_momentum_and_water_fills_the_pores(tmp_path):
     built = build(scene)
     c = built.coupling
     for _ in range(5):
-        O.run(scene.coupling.interval_steps, True)
+        O.run(built.coupling_interval_steps, True)
         assert c.error is None, c.error
         ex = c.last
         on_particles = ex.drag_N.sum(axis=0)

@@ -2,7 +2,7 @@
 exchange, OpenFOAM).
 
 At terminal velocity the drag balances the submerged weight:
-    V_p beta(eps_p, Re_p) / eps_p * w = (rho_p - rho_f) V_p g,   Re_p = eps_f rho_f d w / mu_f,
+    V_p k(eps_p, Re_p) w = (rho_p - rho_f) V_p g,   Re_p = eps_f rho_f d w / mu_f,
 with w the slip (particle velocity minus the fluid velocity it sees; the solver's cell
 velocity carries the particle's own wake, so the slip and not the particle's velocity is
 what the law fixes). The test solves this for w with the chosen law and the sphere's eps_p
@@ -40,7 +40,7 @@ def predicted_slip(law, mu, rho_f, eps_p):
     for _ in range(200):                      # bisection on the force balance
         w = 0.5 * (lo + hi)
         re = (1 - eps_p) * rho_f * D * w / mu
-        drag_per_volume = fn(eps_p, re, mu, D) / eps_p * w
+        drag_per_volume = fn(eps_p, re, mu, D) * w
         if drag_per_volume > (RHO_P - rho_f) * G:
             hi = w
         else:

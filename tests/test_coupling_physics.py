@@ -21,23 +21,23 @@ CORNER_TOL = 0.015                       # two or three cuts (measured 0.008 / 0
 
 
 def stokes_ratio(law, eps_p, re):
-    """V_p beta / eps_p over 3 pi mu d: the law's drag relative to Stokes'."""
-    beta = drag_law(law)(eps_p, re, MU, D)
-    return (math.pi / 6 * D ** 3) * beta / eps_p / (3 * math.pi * MU * D)
+    """V_p k over 3 pi mu d: the law's drag relative to Stokes'."""
+    k = drag_law(law)(eps_p, re, MU, D)
+    return (math.pi / 6 * D ** 3) * k / (3 * math.pi * MU * D)
 
 
 # ------------------------------------------------------------------------------------ drag
 def test_dilute_limit_is_stokes():
     # Koch-Hill: error ~ 3 sqrt(eps_p/2) + F3(0)/2 Re = O(eps_p^1/2) + O(Re)
-    # Schiller-Naumann (eps_f^-3.7 voidage): error ~ 2.7 eps_p + 0.15 Re^0.687
-    prev = {"koch_hill": np.inf, "schiller_naumann": np.inf}
+    # Wen-Yu (model B: eps_f^-3.65 on the force): error ~ 3.65 eps_p + 0.15 Re^0.687
+    prev = {"koch_hill": np.inf, "wen_yu": np.inf}
     for x in (1e-3, 1e-5, 1e-7, 1e-9):
         kh = abs(stokes_ratio("koch_hill", x, x) - 1)
-        sn = abs(stokes_ratio("schiller_naumann", x, x) - 1)
+        wy = abs(stokes_ratio("wen_yu", x, x) - 1)
         assert kh <= 1.2 * (3 * math.sqrt(x / 2) + 0.0453 * x) and kh < prev["koch_hill"]
-        assert sn <= 1.2 * (2.7 * x + 0.15 * x ** 0.687) and sn < prev["schiller_naumann"]
-        prev = {"koch_hill": kh, "schiller_naumann": sn}
-    assert prev["koch_hill"] < 1e-4 and prev["schiller_naumann"] < 1e-6
+        assert wy <= 1.2 * (3.65 * x + 0.15 * x ** 0.687) and wy < prev["wen_yu"]
+        prev = {"koch_hill": kh, "wen_yu": wy}
+    assert prev["koch_hill"] < 1e-4 and prev["wen_yu"] < 1e-6
     # Di Felice's Cd = (0.63 + 4.8/sqrt(Re))^2 has Cd Re -> 23.04, not 24: 0.96 x Stokes
     assert stokes_ratio("di_felice", 1e-9, 1e-12) == pytest.approx(23.04 / 24, rel=1e-5)
 
@@ -59,27 +59,37 @@ def test_koch_hill_f0_switch_at_0_4():
 def test_drag_positive_finite_and_none_zero():
     eps = np.linspace(1e-6, 0.7, 141)[:, None]
     re = np.concatenate([[0.0], np.logspace(-6, 4, 60)])[None, :]
-    for law in ("koch_hill", "di_felice", "schiller_naumann"):
+    for law in ("koch_hill", "koch_hill_eq9_model_a", "di_felice", "wen_yu"):
         b = drag_law(law)(eps, re, MU, D)
         assert b.shape == (141, 61) and np.all(np.isfinite(b)) and np.all(b > 0), law
     assert np.all(drag_law("none")(eps, re, MU, D) == 0)
-    assert DRAG_LAWS.names() == ["di_felice", "koch_hill", "none", "schiller_naumann"]
+    assert DRAG_LAWS.names() == ["di_felice", "koch_hill", "koch_hill_eq9_model_a", "none", "wen_yu"]
 
 
-def test_beta_form_matches_per_particle_force():
-    """Di Felice and Schiller-Naumann in beta form give F = 1/2 Cd rho A eps_f^(2-chi) |dU| dU."""
+def test_model_b_coefficients_carry_the_whole_force():
+    """Model B (SPEC): each law's V_p k (U_f - U_p) is the whole fluid-particle force, written
+    here from the published correlations: Koch-Hill's F = F0 + F3 Re/2 times Stokes' drag at
+    the superficial slip, 3 pi mu d eps_f dU; Di Felice's and Wen-Yu's model-A force
+    1/2 Cd rho (pi d^2/4) eps_f^(2-chi) dU^2 (chi = Di Felice's, 3.65) over eps_f. The paper's
+    literal Eq. 9 (koch_hill_eq9_model_a) is eps_f times Koch-Hill's whole force."""
     for eps_p in (0.05, 0.3, 0.6):
         eps_f = 1 - eps_p
+        f0 = (10 * eps_p / eps_f ** 3 if eps_p >= 0.4 else
+              (1 + 3 * math.sqrt(eps_p / 2) + 135 / 64 * eps_p * math.log(eps_p) + 16.14 * eps_p)
+              / (1 + 0.681 * eps_p - 8.48 * eps_p ** 2 + 8.16 * eps_p ** 3))
+        f3 = 0.0673 + 0.212 * eps_p + 0.0232 / eps_f ** 5
         for du in (1e-4, 0.01, 0.5, 3.0):
             re = eps_f * RHO * D * du / MU
             area = math.pi * D ** 2 / 4
-            f_df = (0.5 * (0.63 + 4.8 / math.sqrt(re)) ** 2 * RHO * area * eps_f ** 2 * du ** 2
-                    * eps_f ** -float(di_felice_chi(re)))
+            kh = 3 * math.pi * MU * D * eps_f * du * (f0 + f3 * re / 2)
+            chi = 3.7 - 0.65 * math.exp(-(1.5 - math.log10(re)) ** 2 / 2)
+            df_a = 0.5 * (0.63 + 4.8 / math.sqrt(re)) ** 2 * RHO * area * eps_f ** (2 - chi) * du ** 2
             cd = 24 / re * (1 + 0.15 * re ** 0.687) if re < 1000 else 0.44
-            f_sn = 0.5 * cd * RHO * area * eps_f ** 2 * du ** 2 * eps_f ** -3.7
+            wy_a = 0.5 * cd * RHO * area * eps_f ** (2 - 3.65) * du ** 2
             vp = math.pi / 6 * D ** 3
-            for law, f in (("di_felice", f_df), ("schiller_naumann", f_sn)):
-                got = vp * drag_law(law)(eps_p, re, MU, D) / eps_p * du
+            for law, f in (("koch_hill", kh), ("koch_hill_eq9_model_a", eps_f * kh),
+                           ("di_felice", df_a / eps_f), ("wen_yu", wy_a / eps_f)):
+                got = vp * drag_law(law)(eps_p, re, MU, D) * du
                 assert got == pytest.approx(f, rel=1e-12), (law, eps_p, du)
 
 
@@ -96,12 +106,12 @@ def test_relaxation_time_and_coupling_interval():
     assert isinstance(msg, str) and "relaxation time" in msg and f"{dense:g}" in msg
 
 
-@pytest.mark.parametrize("law", ["koch_hill", "di_felice", "schiller_naumann"])
+@pytest.mark.parametrize("law", ["koch_hill", "di_felice", "wen_yu"])
 def test_relaxation_time_is_the_drag_tangent(law):
     """tau_p = m / (dF/dw) along the slip (the explicit update's rate, relaxation_time_s):
     against a central difference of the per-particle drag in the slip (step 1e-5 relative:
     error ~1e-10), over dilute to packed and creeping to inertial; at high Re_p Koch-Hill's
-    tangent is up to twice the secant V_p beta / eps_p (F = a w + b w^2)."""
+    tangent is up to twice the secant V_p k (F = a w + b w^2)."""
     from coupling.drag import shortest_relaxation_time_s
     rho_p, vp = 2500.0, math.pi / 6 * D ** 3
     for eps_p in (1e-3, 0.3, 0.6):
@@ -113,7 +123,7 @@ def test_relaxation_time_is_the_drag_tangent(law):
             tau = float(relaxation_time_s(rho_p, D, MU, law, eps_p, re))
             assert tau * slope / (rho_p * vp) == pytest.approx(1.0, rel=1e-6), (eps_p, w)
     re = (1 - 0.6) * RHO * D * 10.0 / MU
-    secant = rho_p * 0.6 / drag_law("koch_hill")(0.6, re, MU, D)
+    secant = rho_p / drag_law("koch_hill")(0.6, re, MU, D)
     tangent = float(relaxation_time_s(rho_p, D, MU, "koch_hill", 0.6, re))
     assert tangent == pytest.approx(secant / 2, rel=1e-3)
     # every law stiffens with the slip here: the shortest is at the fastest slip
@@ -241,7 +251,7 @@ def test_sphere_larger_than_a_cell_beside_empty_cells(method):
     or centre (centre) reaches are exactly 1 with Ksl = 0 and Us = 0; the sphere's volume is
     conserved before the clamp, and what the clamp removes is what the clamped cells lose
     (sum (eps_f - eps_f_unclamped) V over them); the drag is finite, along the flow, the law's
-    V_p beta / eps_p (U - u) at the eps_p the sphere sees (at most 1 - eps_f_min), and the
+    V_p k (U - u) at the eps_p the sphere sees (at most 1 - eps_f_min), and the
     fluid gets exactly minus it (momentum consistency, to rounding)."""
     mesh = BoxMesh((1.0, 0.5, 0.5), (10, 5, 5))                   # 0.1 m cells
     centre, r = np.array([[0.3, 0.25, 0.25]]), 0.17
@@ -269,7 +279,7 @@ def test_sphere_larger_than_a_cell_beside_empty_cells(method):
     eps_p = float(res.eps_p[0])
     assert 0 < eps_p <= 1 - fl.eps_f_min
     re = (1 - eps_p) * fl.water.rho_kg_m3 * 2 * r * 1.0 / fl.water.mu_Pa_s
-    f = vp * drag_law("koch_hill")(eps_p, re, fl.water.mu_Pa_s, 2 * r) / eps_p
+    f = vp * drag_law("koch_hill")(eps_p, re, fl.water.mu_Pa_s, 2 * r)
     assert res.drag_N[0] == pytest.approx([f, 0.0, 0.0], rel=1e-12)
     on_fluid = res.drag_on_fluid_N().sum(axis=0)
     assert np.abs(on_fluid + res.drag_N[0]).max() <= 1e-12 * f
@@ -313,7 +323,7 @@ def random_state(rng, mesh, n=300):
 
 
 @pytest.mark.parametrize("porosity", ["centre", "divided", "none"])
-@pytest.mark.parametrize("drag", ["koch_hill", "di_felice", "schiller_naumann"])
+@pytest.mark.parametrize("drag", ["koch_hill", "koch_hill_eq9_model_a", "di_felice", "wen_yu"])
 def test_momentum_consistency(porosity, drag):
     mesh = BoxMesh((1.0, 1.0, 1.0), (5, 5, 5))
     p, v, r, u, a = random_state(np.random.default_rng(5), mesh)
@@ -377,8 +387,11 @@ def test_single_particle_sees_its_cell():
     eps_p = particle_volumes_m3(0.02) / 0.125
     assert res.eps_p[0] == pytest.approx(eps_p) and res.eps_f[0] == pytest.approx(1 - eps_p)
     re = (1 - eps_p) * 1000 * 0.04 * 0.2 / 1e-3
-    beta = drag_law("koch_hill")(eps_p, re, 1e-3, 0.04)
-    f = particle_volumes_m3(0.02) * beta / eps_p * 0.2
+    # Koch-Hill model B written out: F times Stokes at the superficial slip, 3 pi mu d eps_f dU
+    f0 = ((1 + 3 * math.sqrt(eps_p / 2) + 135 / 64 * eps_p * math.log(eps_p) + 16.14 * eps_p)
+          / (1 + 0.681 * eps_p - 8.48 * eps_p ** 2 + 8.16 * eps_p ** 3))
+    f3 = 0.0673 + 0.212 * eps_p + 0.0232 / (1 - eps_p) ** 5
+    f = 3 * math.pi * 1e-3 * 0.04 * (1 - eps_p) * 0.2 * (f0 + f3 * re / 2)
     assert res.drag_N[0] == pytest.approx([f, 0, 0], rel=1e-12)
     assert res.k_sl_kg_m3_s[0] == pytest.approx(f / 0.2 / 0.125, rel=1e-12)
 
@@ -387,7 +400,7 @@ def test_unknown_names_list_valid_ones():
     mesh = BoxMesh((1.0, 1.0, 1.0), (2, 2, 2))
     args = (mesh, [[0.5, 0.5, 0.5]], [[0, 0, 0]], [0.1], np.zeros((8, 3)), np.ones(8))
     with pytest.raises(ParameterError, match=r"drag law='ergun'.*\['di_felice', 'koch_hill', "
-                                             r"'none', 'schiller_naumann'\]"):
+                                             r"'koch_hill_eq9_model_a', 'none', 'wen_yu'\]"):
         compute_exchange(*args, gravity_m_s2=(0, -9.81, 0), drag="ergun")
     with pytest.raises(ParameterError, match=r"porosity method='voronoi'.*\['centre', "
                                              r"'divided', 'none'\]"):

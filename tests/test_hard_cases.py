@@ -288,7 +288,7 @@ def test_grains_leaving_every_open_face_and_the_fluid_mesh_stay_accounted(tmp_pa
     for _ in range(12):
         at = np.array([tuple(O.bodies[int(i)].state.pos) if O.bodies[int(i)] is not None
                        else (np.nan,) * 3 for i in ids])
-        O.run(scene.coupling.interval_steps, True)      # one exchange, at its first step
+        O.run(built.coupling_interval_steps, True)      # one exchange, at its first step
         assert c.error is None, c.error
         ex = c.last
         for a in (ex.eps_f, ex.k_sl_kg_m3_s, ex.u_s_m_s, ex.drag_N, ex.buoyancy_N):
@@ -346,7 +346,7 @@ def settle_intervals(built, intervals):
     body = O.bodies[int(built.debris.ids[0])]
     v, re = [body.state.vel[1]], []
     for _ in range(intervals):
-        O.run(built.scene.coupling.interval_steps, True)
+        O.run(built.coupling_interval_steps, True)
         assert built.coupling.error is None, built.coupling.error
         v.append(body.state.vel[1])
         re.append(float(built.coupling.last.re_p[0]))
