@@ -1,7 +1,8 @@
 """Debris in YADE: putting the grains in, the channel's walls, and the mass accounting.
 
-Every debris grain is, at any report, exactly one of: retained (upstream of the barrier's
-most downstream node, or anywhere upstream of the channel end without a barrier), in flight
+Every debris grain is, at any report, exactly one of: retained (upstream of the line where
+the barrier was installed, ``sim.reporters.installed_line_x_m``, or anywhere upstream of the
+channel end without a barrier), in flight
 (downstream of that, still in the domain) or passed (removed at F3 or F4). The three masses
 add up to the initial mass by construction: each grain's mass is counted once.
 """

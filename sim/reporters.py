@@ -65,13 +65,17 @@ class State:
         return self._built.debris.velocities()
 
     def _read_debris_forces_on_nodes_N(self):
-        """(N, 3) force that grains put on each barrier node through contacts."""
+        """(N, 3) force that debris grains put on each barrier node through contacts. Only
+        contacts with a grain count: the bottom row touches the bed (a free node pushed into
+        it, or a wall, carries force) and bonds join nodes; neither is debris."""
         from yade import O
         placed = self._built.placed
+        grain = np.zeros(len(O.bodies), bool)
+        grain[self._built.debris.ids] = True
         out = np.zeros((len(placed.body_ids), 3))
         for k, nid in enumerate(placed.body_ids):
             for i in O.bodies[int(nid)].intrs():
-                if not i.isReal or type(i.phys).__name__ != "MindlinPhys":
+                if not i.isReal or not grain[i.id1 if i.id2 == nid else i.id2]:
                     continue
                 f = i.phys.normalForce + i.phys.shearForce
                 sign = 1.0 if i.id2 == nid else -1.0
@@ -136,9 +140,43 @@ class AnchorReactionReporter(Reporter):
         writer.append(self.name, "reaction_N", -np.asarray(state.anchor_reaction_N), "N")
 
 
+def installed_bond_orientation(nodes_m, bonds):
+    """+1 or -1 per bond (``bonds``: (M, 2) indices into ``nodes_m``, the installed node
+    positions): the sign that turns the bond's axis from its first to its second end into the
+    axis from its lower end to its upper end as installed (y up from the bed); a bond level
+    with the bed points to larger z, then to larger x. It depends on the net's geometry only,
+    never on which end is listed first or how the nodes are numbered."""
+    d = nodes_m[bonds[:, 1]] - nodes_m[bonds[:, 0]]
+    tol = 1e-9 * np.linalg.norm(d, axis=1)      # rounding of a level bond's coordinates
+    sign = np.zeros(len(d))
+    for axis in (1, 2, 0):
+        undecided = sign == 0
+        sign[undecided & (d[:, axis] > tol)] = 1.0
+        sign[undecided & (d[:, axis] < -tol)] = -1.0
+    return sign
+
+
+def total_tensile_force_N(positions_m, bonds, f_n_N, orientation):
+    """Eq. 24: |sum of the tensile bonds' force vectors|. A bond in tension (``f_n_N`` < 0)
+    contributes |F_n| times its current unit axis from its installed lower end to its upper
+    end (``orientation`` from ``installed_bond_orientation``), i.e. the pull it exerts on its
+    upper end; bonds in compression do not count. The orientation is the installed net's, so
+    a bond keeps its sense as it rotates during an impact and the sum does not depend on the
+    numbering; for nets numbered level by level from the bed (the paper's YADE nets, and every
+    builder here) it is the sum of YADE's own normal force vectors, up to the overall sign."""
+    tension = f_n_N < 0
+    if not np.any(tension):
+        return 0.0
+    b = bonds[tension]
+    axis = positions_m[b[:, 1]] - positions_m[b[:, 0]]
+    axis *= (orientation[tension] / np.linalg.norm(axis, axis=1))[:, None]
+    return float(np.linalg.norm((-f_n_N[tension, None] * axis).sum(axis=0)))
+
+
 class BondForceReporter(Reporter):
-    """Total tensile force (Eq. 24), Euclidean norm of all bond forces, per component, the
-    largest bond force with its component and position, and the broken-bond count."""
+    """Total tensile force (Eq. 24, ``total_tensile_force_N``), Euclidean norm of all bond
+    forces, per component, the largest bond force with its component and position, and the
+    broken-bond count."""
     name = "bonds"
     needs = ("bond_forces", "node_positions_m")
 
@@ -146,17 +184,12 @@ class BondForceReporter(Reporter):
         placed = state.built.placed
         idx, f_n, vec = state.bond_forces
         magnitude = np.linalg.norm(vec, axis=1)
-        tension = f_n < 0
-        normal_vec = np.zeros_like(vec)
-        if len(idx):
-            pos = state.node_positions_m
-            ends = np.searchsorted(placed.body_ids, placed.bond_body_ids[idx])
-            axis = pos[ends[:, 1]] - pos[ends[:, 0]]
-            axis /= np.linalg.norm(axis, axis=1)[:, None]
-            normal_vec = -f_n[:, None] * axis
+        ends = np.searchsorted(placed.body_ids, placed.bond_body_ids[idx])
+        orientation = installed_bond_orientation(placed.net.nodes, ends)
         g = self.name
         writer.append(g, "time_s", state.time_s, "s")
-        writer.append(g, "total_tensile_force_N", np.linalg.norm(normal_vec[tension].sum(axis=0)), "N")
+        writer.append(g, "total_tensile_force_N",
+                      total_tensile_force_N(state.node_positions_m, ends, f_n, orientation), "N")
         writer.append(g, "total_force_N", np.sqrt(np.sum(magnitude**2)), "N")
         comp = placed.component[idx]
         for c, cname in enumerate(COMPONENTS):
@@ -242,20 +275,32 @@ class Dispatcher:
             r.finish(state.view(r), self.writer)
 
 
-def node_normals(placed, positions_m):
-    """Unit normal of the deformed net at each node: the least-variance direction of the node
-    and its bonded neighbours (a local plane fit), oriented downstream (+x)."""
+def two_ring_pairs(placed):
+    """(i, j) local node pairs, j within two installed bonds of i (i itself included): the
+    neighbourhood of a node's plane fit. One ring is not enough: 30 of Barrier I's 378 nodes
+    (its vertical twists' ends) have collinear neighbours, whose plane is undetermined."""
+    import scipy.sparse as sp
+    n = len(placed.body_ids)
+    local = np.searchsorted(placed.body_ids, placed.bond_body_ids)
+    ring = sp.coo_matrix((np.ones(len(local)), (local[:, 0], local[:, 1])), shape=(n, n))
+    ring = (ring + ring.T + sp.identity(n)).tocsr()
+    two = (ring @ ring).tocoo()
+    return two.row.astype(np.int64), two.col.astype(np.int64)
+
+
+def node_normals(positions_m, pairs):
+    """Unit normal of the deformed net at each node: the least-variance direction of the
+    points ``pairs`` (``two_ring_pairs``) gives it (a local plane fit), oriented downstream
+    (+x)."""
+    i, j = pairs
     n = len(positions_m)
-    pairs = placed.bond_body_ids
-    local = np.searchsorted(placed.body_ids, pairs)
-    count = np.ones(n)
-    total = positions_m.copy()
-    outer = np.einsum("ni,nj->nij", positions_m, positions_m)
-    for a, b in ((local[:, 0], local[:, 1]), (local[:, 1], local[:, 0])):
-        np.add.at(count, a, 1.0)
-        np.add.at(total, a, positions_m[b])
-        np.add.at(outer, a, np.einsum("ni,nj->nij", positions_m[b], positions_m[b]))
-    mean = total / count[:, None]
+    d = positions_m[j] - positions_m[i]             # about the node: no cancellation
+    count = np.bincount(i, minlength=n).astype(float)
+    mean = np.zeros((n, 3))
+    outer = np.zeros((n, 3, 3))
+    np.add.at(mean, i, d)
+    np.add.at(outer, i, np.einsum("ni,nj->nij", d, d))
+    mean /= count[:, None]
     cov = outer / count[:, None, None] - np.einsum("ni,nj->nij", mean, mean)
     _, vecs = np.linalg.eigh(cov)
     normal = vecs[:, :, 0]
@@ -264,34 +309,51 @@ def node_normals(placed, positions_m):
 
 
 class ImpactReporter(Reporter):
-    """The force debris exerts on the barrier: each node's contact forces from grains,
-    projected on the deformed net's local normal and summed (SPEC); also the resultant."""
+    """The force debris (grains and water) exerts on the barrier (SPEC): on each node, its
+    contact forces from grains plus, in a coupled scene, the drag and buoyancy the fluid
+    puts on it (held from the last exchange), projected on the deformed net's local normal
+    (``node_normals``) and summed over the nodes; also the resultant (unprojected) vector.
+    Not impact: the nodes' contacts with the bed and walls, the bonds, the anchors' reactions
+    and the nodes' weight."""
     name = "impact"
     needs = ("node_positions_m", "debris_forces_on_nodes_N")
+
+    def __init__(self, interval_s):
+        super().__init__(interval_s)
+        self._pairs = None          # the installed net's neighbourhoods, found once
 
     def report(self, state, writer):
         f = state.debris_forces_on_nodes_N
         if state.built.coupling is not None:     # the fluid pushes on the nodes too
             f = f + state.built.coupling.fluid_forces_on_nodes_N()
-        normal = node_normals(state.built.placed, state.node_positions_m)
+        if self._pairs is None:
+            self._pairs = two_ring_pairs(state.built.placed)
+        normal = node_normals(state.node_positions_m, self._pairs)
         writer.append(self.name, "time_s", state.time_s, "s")
         writer.append(self.name, "impact_force_N", float(np.sum(np.einsum("ni,ni->n", f, normal))), "N")
         writer.append(self.name, "resultant_N", f.sum(axis=0), "N")
         writer.append(self.name, "loaded_nodes", int(np.count_nonzero(np.any(f != 0, axis=1))), "1")
 
 
+def installed_line_x_m(placed):
+    """Where the barrier was installed (anchored): the largest x of its nodes at placement.
+    Grains upstream of it are retained, wherever torn-off nodes have travelled since."""
+    return float(placed.net.nodes[:, 0].max()) if placed is not None else float("inf")
+
+
 class DebrisReporter(Reporter):
-    """Retained, in-flight and passed mass; mean velocity along x and y; the fastest grain;
-    the grains' kinetic energy; F_T = m_T g sin(theta) with m_T the initial debris mass."""
+    """Retained (upstream of ``installed_line_x_m``), in-flight and passed mass; mean velocity
+    along x and y; the fastest grain; the grains' kinetic energy. Attributes: F_T = m_T g
+    sin(theta) with m_T the total mass of the mixture (paper, Fig. 8): the grains plus, in a
+    coupled scene, the water that fills the block's pores at the first exchange
+    (``FluidCoupling.initial_water_m3``); ``F_T_grains_N`` the grains' part alone."""
     name = "debris"
-    needs = ("debris_velocities", "node_positions_m")
+    needs = ("debris_velocities",)
 
     def report(self, state, writer):
         built = state.built
         acc = built.debris
-        x_ret = (float(state.node_positions_m[:, 0].max()) if built.placed is not None
-                 else float("inf"))
-        retained, in_flight, passed = acc.split(x_ret)
+        retained, in_flight, passed = acc.split(installed_line_x_m(built.placed))
         idx, vel = state.debris_velocities
         m = acc.masses[idx]
         g = self.name
@@ -306,10 +368,14 @@ class DebrisReporter(Reporter):
         writer.append(g, "max_speed_m_s", float(speed.max()) if len(idx) else 0.0, "m/s")
         writer.append(g, "kinetic_energy_J", float(0.5 * np.sum(m * speed**2)), "J")
         writer.set_attr("initial_mass_kg", acc.initial_mass_kg, f"series/{g}")
+        water_kg = (built.scene.fluid.water.rho_kg_m3 * built.coupling.initial_water_m3
+                    if built.coupling is not None else 0.0)
+        writer.set_attr("water_mass_kg", water_kg, f"series/{g}")
         if built.scene.channel is not None:
             theta = np.radians(built.scene.channel.slope_deg)
-            g_m_s2 = float(np.linalg.norm(built.scene.gravity_m_s2))
-            writer.set_attr("F_T_N", acc.initial_mass_kg * g_m_s2 * np.sin(theta), f"series/{g}")
+            g_sin_N_kg = float(np.linalg.norm(built.scene.gravity_m_s2)) * np.sin(theta)
+            writer.set_attr("F_T_N", (acc.initial_mass_kg + water_kg) * g_sin_N_kg, f"series/{g}")
+            writer.set_attr("F_T_grains_N", acc.initial_mass_kg * g_sin_N_kg, f"series/{g}")
 
 
 class FluidReporter(Reporter):
@@ -325,6 +391,7 @@ class FluidReporter(Reporter):
         upstream, downstream = c.water_volumes_m3(x_barrier)
         g = self.name
         writer.append(g, "time_s", state.time_s, "s")
+        writer.set_attr("initial_water_m3", c.initial_water_m3, f"series/{g}")
         writer.append(g, "water_upstream_m3", upstream, "m^3")
         writer.append(g, "water_downstream_m3", downstream, "m^3")
         writer.append(g, "clamped_cells", c.last.n_clamped if c.last is not None else 0, "1")

@@ -1,4 +1,5 @@
 """The dispatcher's contract with reporters: declared needs only, each quantity read once."""
+import numpy as np
 import pytest
 
 from sim import reporters as rep
@@ -66,3 +67,113 @@ def test_every_default_reporter_declares_real_quantities():
                 rep.NetDeformationReporter, rep.ImpactReporter, rep.DebrisReporter,
                 rep.FluidReporter, rep.SnapshotReporter):
         assert set(cls.needs) <= known, cls.name
+
+
+# ---------------------------------------------------------------------------------------
+# Eq. 24: the total tensile force does not depend on how the net is numbered
+
+def renumbered(nodes, bonds, rng):
+    """The same net with its nodes in another order, its bonds in another order and half of
+    them listed end to start: (nodes, bonds, old node index of each new node, old bond of
+    each new bond)."""
+    perm = rng.permutation(len(nodes))             # new node k is old node perm[k]
+    new_of_old = np.argsort(perm)
+    order = rng.permutation(len(bonds))
+    new_bonds = new_of_old[bonds[order]]
+    flip = rng.random(len(bonds)) < 0.5
+    new_bonds[flip] = new_bonds[flip, ::-1]
+    return nodes[perm], new_bonds, perm, order
+
+
+def test_total_tensile_force_of_collinear_bonds_adds_their_tensions():
+    """Two vertical bonds in a line, both in tension T, listed one upward and one downward:
+    their pulls on their upper ends are parallel, so |sum| = 2 T (the end-to-end axes as
+    listed would cancel to 0). A level bond points to +z: with a vertical one at right
+    angles, |sum| = sqrt(T1^2 + T2^2)."""
+    nodes = np.array([[0.0, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.2, 0.0], [0.0, 0.2, 0.1]])
+    bonds = np.array([[0, 1], [2, 1]])
+    o = rep.installed_bond_orientation(nodes, bonds)
+    assert list(o) == [1.0, -1.0]
+    assert rep.total_tensile_force_N(nodes, bonds, np.array([-3.0, -3.0]), o) == pytest.approx(6.0, rel=1e-15)
+    level = np.array([[3, 2], [0, 1]])
+    o = rep.installed_bond_orientation(nodes, level)
+    assert list(o) == [-1.0, 1.0]
+    assert rep.total_tensile_force_N(nodes, level, np.array([-3.0, -4.0]), o) == pytest.approx(5.0, rel=1e-15)
+    assert rep.total_tensile_force_N(nodes, level, np.array([2.0, -4.0]), o) == pytest.approx(4.0, rel=1e-15)
+
+
+@pytest.mark.parametrize("barrier", ["I", "III", "rectangular", "diamond"])
+def test_total_tensile_force_does_not_depend_on_the_numbering(barrier):
+    """A net deformed at random (out of plane by up to 0.1 m, in plane by 5 mm) with random
+    normal forces (two thirds in tension), renumbered five ways: the same Eq. 24 value to
+    rounding. The orientation is computed from each numbering's own installed positions."""
+    from barrier_builders.barrier_types import build_barrier
+    rng = np.random.default_rng(1)
+    net = build_barrier(barrier, width_m=0.6, height_m=0.5)
+    nodes, bonds = np.asarray(net.nodes), np.asarray(net.bonds)
+    moved = nodes + rng.normal(0.0, [0.03, 0.005, 0.005], nodes.shape)
+    f_n = rng.uniform(-100.0, 50.0, len(bonds))
+    ref = rep.total_tensile_force_N(moved, bonds, f_n, rep.installed_bond_orientation(nodes, bonds))
+    assert ref > 100.0
+    for _ in range(5):
+        new_nodes, new_bonds, perm, order = renumbered(nodes, bonds, rng)
+        got = rep.total_tensile_force_N(moved[perm], new_bonds, f_n[order],
+                                        rep.installed_bond_orientation(new_nodes, new_bonds))
+        assert got == pytest.approx(ref, rel=1e-12)
+
+
+def test_builders_list_bonds_from_their_lower_end():
+    """Every builder numbers level by level from the bed (bonds i < j): the installed
+    orientation is +1 for all bonds, so Eq. 24 is the sum of YADE's own bond force vectors
+    (numbers reported before the orientation was defined are unchanged)."""
+    from barrier_builders.barrier_types import BARRIER_TYPES, build_barrier
+    for name in ("I", "II", "III", "hexagonal", "rectangular", "diamond"):
+        assert name in BARRIER_TYPES
+        net = build_barrier(name, width_m=0.6, height_m=0.5)
+        assert np.all(rep.installed_bond_orientation(np.asarray(net.nodes), np.asarray(net.bonds)) == 1.0), name
+
+
+# ---------------------------------------------------------------------------------------
+# impact force: grains' contacts plus the fluid's force on the nodes, on the normal
+
+class AttrWriter(ListWriter):
+    def set_attr(self, key, value, path="/"):
+        self.rows.append((path, key, value, "attr"))
+
+
+def test_impact_adds_the_fluid_force_on_the_nodes_on_the_net_normal():
+    """A flat net in the plane x = 1 (its normal is +x): the impact is the sum over nodes of
+    the x components of the grains' contact forces plus the fluid's drag and buoyancy on the
+    nodes; the resultant is the plain vector sum of both."""
+    from types import SimpleNamespace
+    from barrier_builders.barrier_types import build_barrier
+    rng = np.random.default_rng(2)
+    net = build_barrier("I", width_m=0.4, height_m=0.3, x0_m=1.0)
+    n = len(net.nodes)
+    placed = SimpleNamespace(net=net, body_ids=np.arange(10, 10 + n), bond_body_ids=10 + np.asarray(net.bonds))
+    contact = rng.normal(0.0, 5.0, (n, 3))
+    fluid = rng.normal(0.0, 1.0, (n, 3))
+    built = SimpleNamespace(placed=placed, coupling=SimpleNamespace(fluid_forces_on_nodes_N=lambda: fluid))
+    state = SimpleNamespace(built=built, time_s=0.1, node_positions_m=np.asarray(net.nodes),
+                            debris_forces_on_nodes_N=contact)
+    writer = ListWriter()
+    rep.ImpactReporter(0.01).report(state, writer)
+    got = {row[1]: row[2] for row in writer.rows}
+    assert got["impact_force_N"] == pytest.approx(contact[:, 0].sum() + fluid[:, 0].sum(), rel=1e-12)
+    np.testing.assert_allclose(got["resultant_N"], contact.sum(axis=0) + fluid.sum(axis=0), rtol=1e-12)
+
+
+@pytest.mark.parametrize("barrier", ["I", "rectangular", "diamond"])
+def test_node_normals_of_a_tilted_flat_net_are_the_plane_normal(barrier):
+    """A net laid on the plane x = 1 + 0.3 y - 0.2 z: every node's normal is that plane's,
+    (1, -0.3, 0.2) / |.|, to rounding, including the nodes whose bonded neighbours are
+    collinear (the ends of Barrier I's vertical twists)."""
+    from types import SimpleNamespace
+    from barrier_builders.barrier_types import build_barrier
+    net = build_barrier(barrier, width_m=0.6, height_m=0.5, x0_m=1.0)
+    pos = np.array(net.nodes)
+    pos[:, 0] += 0.3 * pos[:, 1] - 0.2 * pos[:, 2]
+    placed = SimpleNamespace(body_ids=np.arange(5, 5 + len(pos)), bond_body_ids=5 + np.asarray(net.bonds))
+    normal = rep.node_normals(pos, rep.two_ring_pairs(placed))
+    expected = np.array([1.0, -0.3, 0.2]) / np.linalg.norm([1.0, -0.3, 0.2])
+    np.testing.assert_allclose(normal, np.broadcast_to(expected, normal.shape), atol=1e-9)
