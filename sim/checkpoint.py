@@ -120,7 +120,7 @@ def resume(scene, reporters=None):
                          "a coupled run resumes only from a checkpoint at an exchange")
     h5_path = scene.outputs.h5_path
     os.replace(h5_path, h5_path + ".resume")          # build() would truncate the file
-    built = build(scene, reporters=reporters,
+    built = build(scene, reporters=reporters, settle=False,     # the checkpoint holds the settled net
                   fluid_restart_s=state["time_s"] if scene.fluid is not None else None)
     built.writer.close()
     os.replace(h5_path + ".resume", h5_path)

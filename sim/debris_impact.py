@@ -60,7 +60,8 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 buoyancy_model=Coupling.buoyancy, fluid_max_co=0.5,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
-                initial_speed_m_s=0.0, force_coupling_interval=False)
+                initial_speed_m_s=0.0, force_coupling_interval=False,
+                settle_unbalanced_ratio=1e-4)
 PRESETS = {
     "paper": dict(fluid="mixture"),
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
@@ -104,7 +105,8 @@ def scene_from_params(p):
     barrier = Barrier(barrier_type=p["barrier_type"], single_wire=wire,
                       net_params=(("width_m", channel.width_m), ("height_m", p["barrier_height_m"]),
                                   ("x0_m", channel.barrier_x_m)),
-                      breakage_max_interval_steps=p["breakage_interval_steps"])
+                      breakage_max_interval_steps=p["breakage_interval_steps"],
+                      settle_unbalanced_ratio=p["settle_unbalanced_ratio"])
     check_choice("fluid", p["fluid"], ("dry", "mixture"))
     fluid = coupling = None
     if p["fluid"] == "mixture":

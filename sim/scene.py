@@ -37,7 +37,11 @@ class Barrier:
 
     ``net_params`` are the builder's keyword arguments as (name, value) pairs. Components:
     single wire (Table 3: 2e8, 1e8 Pa), double twist and cable default to 2x and 4x the
-    single wire. ``breakage_max_interval_steps`` bounds the adaptive check interval."""
+    single wire. ``breakage_max_interval_steps`` bounds the adaptive check interval.
+    ``settle_unbalanced_ratio`` > 0: before the run the net alone settles under gravity to that
+    unbalanced-force ratio (``sim.build.settle_barrier``, at most ``settle_max_steps``
+    relaxation steps) and the run starts at t = 0 from the net at rest; 0: the net starts
+    unstressed at its installed geometry."""
     barrier_type: str = "I"
     net_params: tuple = ()
     single_wire: BondProperties = BondProperties()
@@ -49,6 +53,8 @@ class Barrier:
     breakage_margin: float = 0.5
     wire_strain_stress: tuple = ()
     wire_diameter_m: float = 0.0
+    settle_unbalanced_ratio: float = 0.0
+    settle_max_steps: int = 200_000
 
     def __post_init__(self):
         from barrier_builders.barrier_types import BARRIER_TYPES, check_barrier_parameters
@@ -61,6 +67,9 @@ class Barrier:
         check_choice("bond_law", self.bond_law, BOND_LAWS)
         check_int("breakage_max_interval_steps", self.breakage_max_interval_steps, lo=1)
         check_range("breakage_margin", self.breakage_margin, 0.0, 1.0, lo_open=True)
+        check_range("barrier.settle_unbalanced_ratio", self.settle_unbalanced_ratio, 0.0, 1.0,
+                    hi_open=True)
+        check_int("barrier.settle_max_steps", self.settle_max_steps, lo=1)
 
     @property
     def props_by_component(self):
@@ -236,6 +245,11 @@ class Scene:
                                  "build the scene with Scene.in_channel")
         if self.point_loads and self.barrier is None:
             raise ParameterError("point_loads need a barrier to act on")
+        if (self.barrier is not None and self.barrier.settle_unbalanced_ratio > 0
+                and self.run.relaxation != "none"):
+            raise ParameterError(f"barrier.settle_unbalanced_ratio={self.barrier.settle_unbalanced_ratio!r}"
+                                 f" with run.relaxation={self.run.relaxation!r}: a relaxation run "
+                                 "settles the net itself; settle only before a dynamic run (0)")
         if self.walls is not None and self.channel is None:
             raise ParameterError("walls need a channel (they are its faces)")
         if (self.fluid is None) != (self.coupling is None):
