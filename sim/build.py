@@ -7,6 +7,7 @@ Engine order (each addressed by its label, never by position):
   bond_breakage                                  a breakable net (after interactions: it reads
                                                  this step's bond forces)
   reporters                                      outputs asked for (same place, same reason)
+  kinetic_damping                                run.relaxation (it needs this step's forces)
   newton
   static_check                                   run.static_kinetic_energy_J > 0
 
@@ -181,22 +182,43 @@ class StaticCheck:
 
 class KineticDamping:
     """Dynamic relaxation's kinetic damping: whenever the kinetic energy drops after a rise,
-    the motion has passed an energy peak; all velocities are set to zero there."""
+    the motion has passed an energy peak; it is taken back one step and stopped there.
+
+    It runs before ``newton``, where YADE holds the forces F(x_n) and the half-step velocities
+    v_(n-1/2). Leap-frog conserves, per mode of frequency omega, H = v_(n-1/2)^2 / 2 +
+    omega^2 x_(n-1) x_n / 2 >= (1 - (omega dt / 2)^2) omega^2 x^2 / 2 at every point x of the
+    motion, with equality for a motion at rest at x (v_(n-1/2) = -(dt/2) F(x)/m). So the stop:
+    step n reverses the velocities (v_(n+1/2) = -v_(n-1/2): newton takes the nodes back to
+    x_(n-1), the point nearest the peak, with H unchanged), step n+1 sets v = -(dt/2) F/m
+    there (H drops to its least value at that point). Setting v = 0 instead starts each mode
+    from x_(n-1) = x_n, which adds up to (omega dt)^2 / 2 of its energy to H when the mode moves
+    outward; the peaks, found from the energy, catch the stiff modes moving outward, and near
+    the step's bound that pumped them until the net blew up (tests/test_static_nets.py)."""
 
     def __init__(self, body_ids):
         self.body_ids = [int(i) for i in body_ids]
         self.last_J = 0.0
         self.resets = 0
+        self.stopping = False
 
     def __call__(self):
         from yade import O, utils
-        ke = utils.kineticEnergy()
-        if ke < self.last_J:
+        dt = O.dt
+        if self.stopping:                   # at x_(n-1): at rest there, symmetric in time
             for i in self.body_ids:
                 st = O.bodies[i].state
-                st.vel = st.angVel = (0.0, 0.0, 0.0)
+                st.vel = O.forces.f(i) * (-0.5 * dt / st.mass)
+                st.angVel = O.forces.t(i) * (-0.5 * dt / st.inertia[0])   # spheres: isotropic
+            self.stopping, self.last_J = False, 0.0
+            return
+        ke = utils.kineticEnergy()
+        if ke < self.last_J:                # newton makes v_(n+1/2) = -v_(n-1/2)
+            for i in self.body_ids:
+                st = O.bodies[i].state
+                st.vel = -st.vel - O.forces.f(i) * (dt / st.mass)
+                st.angVel = -st.angVel - O.forces.t(i) * (dt / st.inertia[0])
+            self.stopping = True
             self.resets += 1
-            self.last_J = 0.0
         else:
             self.last_J = ke
 
@@ -482,12 +504,12 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
         built.dispatcher = rep.Dispatcher(built, chosen, built.writer, period * built.dt_s)
         engines.append(PyRunner(command="_debrisflow_built.dispatcher()", iterPeriod=period,
                                 label="reporters"))
-    engines.append(NewtonIntegrator(gravity=gravity, damping=scene.run.local_damping,
-                                    label="newton"))
-    if scene.run.relaxation != "none":
+    if scene.run.relaxation != "none":     # before newton: it needs this step's forces
         built.kinetic_damping = KineticDamping(built.placed.body_ids[~built.placed.net.anchored])
         engines.append(PyRunner(command="_debrisflow_built.kinetic_damping()", iterPeriod=1,
                                 label="kinetic_damping"))
+    engines.append(NewtonIntegrator(gravity=gravity, damping=scene.run.local_damping,
+                                    label="newton"))
     if scene.run.static:
         built.static_check = StaticCheck(built, scene.run)
         engines.append(PyRunner(command="_debrisflow_built.static_check()",

@@ -46,6 +46,11 @@ def _python_state(built):
     if built.coupling is not None:   # only at an exchange are the solver's fields saved with it
         at_exchange = O.iter % built.coupling_interval_steps == 0
         state["coupling"] = built.coupling.checkpoint_state() if at_exchange else None
+    if built.kinetic_damping is not None:   # a stop spans two steps; the peak search, one
+        k = built.kinetic_damping
+        state["kinetic_damping"] = {"last_J": k.last_J, "stopping": k.stopping, "resets": k.resets}
+    if built.static_check is not None:      # rest is two checks in a row
+        state["static_below"] = built.static_check.below
     if built.dispatcher is not None:
         state["next_due_s"] = list(built.dispatcher.next_due_s)
         state["snapshot_counts"] = [getattr(r, "count", None) for r in built.dispatcher.reporters]
@@ -153,6 +158,11 @@ def resume(scene, reporters=None):
         d, s = built.debris, state["debris"]
         d.alive, d.passed_mass_kg, d.passed_count = s["alive"], s["passed_mass_kg"], s["passed_count"]
         d.table = BodyTable()   # the loaded scene's bodies
+    if built.kinetic_damping is not None:
+        k, s = built.kinetic_damping, state["kinetic_damping"]
+        k.last_J, k.stopping, k.resets = s["last_J"], s["stopping"], s["resets"]
+    if built.static_check is not None:
+        built.static_check.below = state["static_below"]
     if built.dispatcher is not None:
         built.dispatcher.next_due_s = state["next_due_s"]
         for r, count in zip(built.dispatcher.reporters, state["snapshot_counts"]):
