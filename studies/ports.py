@@ -1,8 +1,8 @@
 """Listening TCP sockets and the processes that hold them, read from /proc (Linux): what the
 tests and ``bench/runner_bench.py`` use to show that a run opens no port.
 
-    with PortWatch(os.getpid()) as watch:   # samples until the block ends
-        ...                                  # start the runs
+    with PortWatch([os.getpid()]) as watch:   # samples until the block ends
+        ...                                    # start the runs
     watch.tree      # listening sockets held by this process or its descendants
     watch.new       # every listening socket that appeared on the machine meanwhile
 """
@@ -93,10 +93,11 @@ def snapshot():
 
 class PortWatch:
     """Samples the machine's listening sockets every ``interval_s`` in a thread; ``tree`` keeps
-    those held by ``root``'s process tree, ``new`` those absent when the watch started."""
+    those held by the process trees of ``roots`` (less the processes ``exclude``: a cluster's
+    own daemons), ``new`` those absent when the watch started."""
 
-    def __init__(self, root, interval_s=0.2):
-        self.root, self.interval_s = root, interval_s
+    def __init__(self, roots, exclude=(), interval_s=0.2):
+        self.roots, self.exclude, self.interval_s = list(roots), set(exclude), interval_s
         self.tree, self.new, self.samples, self.pids_seen = set(), set(), 0, set()
         self._before = {(a, p) for a, p, _, _ in snapshot()}
         self._stop = threading.Event()
@@ -108,7 +109,7 @@ class PortWatch:
             self._stop.wait(self.interval_s)
 
     def sample(self):
-        tree = descendants(self.root)
+        tree = set().union(*(descendants(r) for r in self.roots)) - self.exclude
         self.pids_seen |= tree
         for a, p, pid, cmd in snapshot():
             if pid in tree:

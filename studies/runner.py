@@ -152,8 +152,8 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1):
             raise ParameterError(f"{table}:{line}: {err}") from err
         rows.append(Row(table=table, line=line, description=values.get("description", f"line{line}"),
                         stem=scene.name, script=script, out_dir=out_dir,
-                        h5=os.path.join(out_dir, scene.outputs.h5_path),
-                        checkpoint=os.path.join(out_dir, paths(scene)[1]),
+                        h5=os.path.normpath(os.path.join(out_dir, scene.outputs.h5_path)),
+                        checkpoint=os.path.normpath(os.path.join(out_dir, paths(scene)[1])),
                         resumable="resume" in mod.DEFAULTS and "resume" not in values, threads=threads))
     return Plan(table=table, script=script, out_dir=out_dir, study_dir=study_dir, rows=tuple(rows))
 
@@ -277,7 +277,7 @@ def progress_line(rows, results, slots):
     progress lines, and the rows run so far for the rows still to start."""
     states = {r.stem: row_state(r) for r in rows}
     for stem, res in results.items():
-        if res["status"] in ("failed", "stopped"):
+        if res["status"] == "failed":
             states[stem] = "failed"
     n = {k: sum(1 for s in states.values() if s == k) for k in ("done", "running", "failed", "pending")}
     run = [_projection(r) for r in rows if states[r.stem] == "running"]
@@ -301,7 +301,9 @@ def _report(res):
         print(f"[runner] done {what} in {res['child_wall_s']:.1f} s on {res['host']}"
               + (" (resumed)" if res["resumed"] else ""), flush=True)
     elif res["status"] == "skipped":
-        print(f"[runner] skipped {what}: {os.path.basename(res['stem'])}.h5 is complete", flush=True)
+        print(f"[runner] skipped {what}: {res['stem']}.h5 is complete", flush=True)
+    elif res["status"] == "stopped":
+        print(f"[runner] stopped {what}: the next run resumes it", flush=True)
     else:
         print(f"[runner] {res['status'].upper()} {what} (exit code {res.get('returncode')}); "
               f"the tail of {res['log']}:\n{res.get('log_tail', '')}", flush=True)
@@ -546,4 +548,5 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from studies.runner import main as importable_main   # so that Dask pickles run_row and Row by reference
+    sys.exit(importable_main())
