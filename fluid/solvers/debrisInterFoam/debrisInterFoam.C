@@ -9,10 +9,11 @@ Description
 
         div(phi)                                  = -d(epsf)/dt
         d(epsf alpha)/dt + div(phi alpha)         = 0
-        d(epsf rho U)/dt + div(rho phi U) - div(epsf tau)
+        d(epsf rho U)/dt + div(rho phi U) - epsf div(tau)
                                                   = -grad p + rho g - Ksl (U - Us)
 
-    with phi the face flux of epsf*U, rho g the full mixture weight (SPEC "Fluid-particle
+    with phi the face flux of epsf*U, tau = mu (grad U + dev2(grad U^T)) in SPEC's Eq. 7
+    form epsf div(tau) (not div(epsf tau): they differ by grad(epsf) & tau), rho g the full mixture weight (SPEC "Fluid-particle
     forces": the reaction of buoyancy plus epsf rho g), Ksl >= 0 the drag coefficient per unit
     volume and Us the particles' mean velocity in the cell. epsf = 1, Ksl = 0 is interFoam.
 
