@@ -17,7 +17,6 @@ from sim.scene import Barrier, Outputs, PointLoad, RunControl, Scene
 
 K_N = 2e8
 RADIUS_M = 0.005
-AREA, INERTIA, _ = section(RADIUS_M)
 
 
 def relax_run(**kw):
@@ -26,8 +25,18 @@ def relax_run(**kw):
                       static_check_interval_steps=100, **kw)
 
 
-def test_cantilever_chain_matches_discrete_beam_theory(tmp_path):
-    """Chain of N bonds of length L along z, first node clamped, tip load P along x.
+# (shear_to_normal, bonds, spacing_m, radius_multiplier): the paper's bond, soft and stiff
+# shear, long and short chains, a thin bond. With v = 0 kinetic-damping stops, all but the
+# fifth and sixth blew up at dt_safety 0.9 (they pumped the stiff modes: build.KineticDamping).
+CHAINS = [(0.5, 5, 0.05, 1.0), (0.2, 2, 0.2, 1.0), (0.5, 10, 0.02, 1.0), (0.2, 5, 0.05, 1.0),
+          (1.0, 5, 0.02, 1.0), (2.0, 5, 0.05, 1.0), (0.5, 5, 0.05, 0.5)]
+
+
+@pytest.mark.parametrize("shear_to_normal,n_bonds,length,radius_multiplier", CHAINS)
+def test_cantilever_chain_matches_discrete_beam_theory(tmp_path, monkeypatch, shear_to_normal,
+                                                       n_bonds, length, radius_multiplier):
+    """Chain of N bonds of length L along z, first node clamped, tip load P along x, relaxed
+    at dt_safety 0.9: it comes to rest (within a step cap) where beam theory puts it.
 
     Each bond is a shear spring k_s A at its mid-point and a bending spring k_n I; with the
     tip load the shear force is P in every bond and the bending moment at bond k is P a_k,
@@ -36,16 +45,18 @@ def test_cantilever_chain_matches_discrete_beam_theory(tmp_path):
         tip deflection  delta = N P / (k_s A) + P L^2 (N^3/3 - N/12) / (k_n I)
         tip rotation    theta = P L (N^2 / 2) / (k_n I)          (sum of a_k = N^2 L / 2)
     (the continuous-beam limit with EI = k_n I L, plus the bonds' shear compliance).
-    The load is small (delta / length ~ 1e-4), so geometric nonlinearity is ~1e-8."""
+    The load is small (delta / length < 1e-3), so geometric nonlinearity is < 1e-6."""
     from yade import O
-    n_bonds, length = 5, 0.02
+    from sim.params import MAX_STEPS_ENV
+    monkeypatch.setenv(MAX_STEPS_ENV, "30000")     # a run that never comes to rest stops here
     load_N = 1e-5
     tip = (0.0, RADIUS_M, n_bonds * length)
+    props = BondProperties(k_n_per_area_N_m3=K_N, shear_to_normal=shear_to_normal,
+                           radius_multiplier=radius_multiplier, sigma_c_Pa=np.inf, tau_c_Pa=np.inf)
     scene = Scene(name="cantilever", gravity_m_s2=(0.0, 0.0, 0.0),
                   barrier=Barrier(barrier_type="chain",
                                   net_params=(("node_count", n_bonds + 1), ("spacing_m", length)),
-                                  single_wire=BondProperties(k_n_per_area_N_m3=K_N, sigma_c_Pa=np.inf,
-                                                             tau_c_Pa=np.inf)),
+                                  single_wire=props),
                   point_loads=(PointLoad(points_m=(tip,), force_N=(load_N, 0.0, 0.0)),),
                   outputs=Outputs(h5_path=str(tmp_path / "cantilever.h5"), report_interval_s=1e3),
                   run=relax_run())
@@ -55,7 +66,8 @@ def test_cantilever_chain_matches_discrete_beam_theory(tmp_path):
     st = O.bodies[int(built.placed.body_ids[-1])].state
     delta = st.pos[0] - tip[0]
     theta = st.ori.toRotationVector()[1]
-    k_sA, k_nI = K_N * AREA, K_N * INERTIA
+    area, inertia, _ = section(radius_multiplier * RADIUS_M)
+    k_sA, k_nI = shear_to_normal * K_N * area, K_N * inertia
     delta_theory = n_bonds * load_N / k_sA + load_N * length**2 * (n_bonds**3 / 3 - n_bonds / 12) / k_nI
     theta_theory = load_N * length * n_bonds**2 / 2 / k_nI
     assert abs(delta / delta_theory - 1) < 0.02
@@ -98,7 +110,8 @@ def test_checkpoints_without_an_output_file_are_refused():
         run(build(scene), progress=False)
 
 
-def test_hanging_net_reaction_equals_weight(tmp_path):
+@pytest.mark.parametrize("shear_to_normal", [1.0, 0.5, 2.0])
+def test_hanging_net_reaction_equals_weight(tmp_path, shear_to_normal):
     """A hexagonal net anchored along its top edge, under gravity: at rest the bonds' pull
     on the anchors balances the weight of the free nodes (to the relaxation tolerance)."""
     from yade import O
@@ -107,7 +120,8 @@ def test_hanging_net_reaction_equals_weight(tmp_path):
     scene = Scene(name="hanging", gravity_m_s2=g,
                   barrier=Barrier(barrier_type="hexagonal",
                                   net_params=(("width_m", 0.24), ("height_m", 0.2), ("x0_m", 0.0),
-                                              ("anchor_edges", ("top",)))),
+                                              ("anchor_edges", ("top",))),
+                                  single_wire=BondProperties(shear_to_normal=shear_to_normal)),
                   outputs=Outputs(h5_path=str(tmp_path / "hanging.h5"), report_interval_s=1e3),
                   run=relax_run(static_unbalanced_ratio=1e-8))
     built = build(scene)
