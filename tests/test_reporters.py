@@ -177,3 +177,158 @@ def test_node_normals_of_a_tilted_flat_net_are_the_plane_normal(barrier):
     normal = rep.node_normals(pos, rep.two_ring_pairs(placed))
     expected = np.array([1.0, -0.3, 0.2]) / np.linalg.norm([1.0, -0.3, 0.2])
     np.testing.assert_allclose(normal, np.broadcast_to(expected, normal.shape), atol=1e-9)
+
+
+# ---------------------------------------------------------------------------------------
+# short YADE scenes: what the reporters measure
+
+def _channel():
+    from sim.geometry import Channel
+    return Channel(length_m=2.4, width_m=0.32, height_m=0.6, slope_deg=35.0, block_length_m=0.3,
+                   block_height_m=0.3, barrier_x_m=1.2)
+
+
+def _net_scene(tmp_path, name, sphere, anchor_edges):
+    from sim.scene import Barrier, Debris, Outputs, RunControl, Scene, Walls
+    ch = _channel()
+    barrier = Barrier(barrier_type="I", net_params=(("width_m", ch.width_m), ("height_m", 0.3),
+                                                    ("x0_m", ch.barrier_x_m), ("anchor_edges", anchor_edges)))
+    return Scene.in_channel(ch, name=name, barrier=barrier, debris=Debris(spheres=(sphere,)), walls=Walls(),
+                            outputs=Outputs(h5_path=str(tmp_path / f"{name}.h5"), report_interval_s=0.002),
+                            run=RunControl(end_time_s=0.06))
+
+
+def _contacts_with(body_ids, partner_ids):
+    """Force on each body of ``body_ids`` from the bodies of ``partner_ids``, summed (N)."""
+    from yade import O
+    body_ids, partner_ids = set(int(i) for i in body_ids), set(int(i) for i in partner_ids)
+    total = np.zeros(3)
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        f = np.array(i.phys.normalForce + i.phys.shearForce)   # on id2; minus it on id1
+        if i.id2 in body_ids and i.id1 in partner_ids:
+            total += f
+        elif i.id1 in body_ids and i.id2 in partner_ids:
+            total -= f
+    return total
+
+
+def test_a_net_resting_on_the_bed_with_no_debris_on_it_reports_no_impact(tmp_path):
+    """Barrier I anchored at its sides only, its bottom row sagging onto the bed of the 35 deg
+    channel under its own weight, one grain 1 m upstream that does not reach it in 0.06 s
+    (rolling from rest: (5/7) g sin(theta) t^2 / 2 = 6 mm). The bed pushes the nodes (its
+    force on them has a down-slope component the old count projected onto the net's normal),
+    yet the impact force, its resultant and the loaded node count are exactly zero at every
+    report."""
+    pytest.importorskip("yade")
+    import h5py
+    from sim.build import build
+    from sim.run import run
+    from sim.scene import LooseSphere
+    scene = _net_scene(tmp_path, "bed", LooseSphere((0.1, 0.04, 0.16), 0.04), ("left", "right"))
+    built = build(scene)
+    run(built, progress=False)
+    bed = _contacts_with(built.placed.body_ids, [built.wall_ids["bed"]])
+    assert bed[1] > 0 and abs(bed[0]) > 1e-6
+    with h5py.File(scene.outputs.h5_path) as f:
+        im = f["series/impact"]
+        assert len(im["impact_force_N"]) >= 25
+        assert np.all(im["impact_force_N"][:] == 0) and np.all(im["resultant_N"][:] == 0)
+        assert np.all(im["loaded_nodes"][:] == 0)
+
+
+def test_a_grain_rolling_into_the_net_is_reported_as_impact(tmp_path):
+    """A 0.04 m grain released against the net rolls into it: the reported resultant is minus
+    the force the nodes put on the grain (Newton's third law, read from the grain's side of
+    its contacts), and the impact force, its projection on the net's normal, is positive and
+    no larger than the resultant."""
+    pytest.importorskip("yade")
+    import h5py
+    from sim.build import build
+    from sim.run import run
+    from sim.scene import LooseSphere
+    ch = _channel()
+    r = 0.04
+    scene = _net_scene(tmp_path, "hit", LooseSphere((ch.barrier_x_m - 0.005 - r - 0.002, r, 0.16), r),
+                       ("bottom", "left", "right"))
+    built = build(scene)
+    run(built, progress=False)
+    on_grain = _contacts_with(built.debris.ids, built.placed.body_ids)
+    with h5py.File(scene.outputs.h5_path) as f:
+        impact = f["series/impact/impact_force_N"][:, 0]
+        resultant = f["series/impact/resultant_N"][-1]
+    assert np.linalg.norm(on_grain) > 0
+    np.testing.assert_allclose(resultant, -on_grain, rtol=1e-9, atol=1e-12)
+    assert 0 < impact[-1] <= np.linalg.norm(resultant) * (1 + 1e-12)
+
+
+def test_retained_mass_is_counted_at_the_installed_line_when_the_net_tears(tmp_path):
+    """The test-preset block launched at 10 m/s onto a net 100 x weaker than Table 3's tears
+    it (tests/test_hard_cases.py): torn-off nodes travel downstream of the barrier's line
+    (x = 1.2 m) with the grains. Retained is the mass of the grains upstream of that line,
+    read from their final positions here; counting up to the most downstream node instead
+    would call more of the grains retained."""
+    pytest.importorskip("yade")
+    import h5py
+    from yade import O
+    from sim import debris_impact
+    from sim.build import build
+    from sim.run import run
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
+              "out_dir": str(tmp_path), "bond_strength_Pa": 1e6, "initial_speed_m_s": 10.0,
+              "max_impact_speed_m_s": 12.0, "end_time_s": 0.3}
+    scene = debris_impact.scene_from_params(params)
+    built = build(scene)
+    run(built, progress=False)
+    x_line = params["barrier_x_m"]
+    acc = built.debris
+    alive = np.flatnonzero(acc.alive)
+    x = np.array([O.bodies[int(i)].state.pos[0] for i in acc.ids[alive]])
+    x_nodes = np.array([O.bodies[int(i)].state.pos[0] for i in built.placed.body_ids])
+    upstream_kg = float(acc.masses[alive][x < x_line].sum())
+    with h5py.File(scene.outputs.h5_path) as f:
+        d = f["series/debris"]
+        retained = d["retained_mass_kg"][-1, 0]
+        fraction = d["retained_fraction"][-1, 0]
+    assert retained == pytest.approx(upstream_kg, rel=1e-12)
+    assert fraction == pytest.approx(upstream_kg / acc.initial_mass_kg, rel=1e-12)
+    assert x_nodes.max() > x_line + 0.1
+    assert float(acc.masses[alive][x < x_nodes.max()].sum()) > upstream_kg
+
+
+@pytest.mark.parametrize("fluid", ["dry", "mixture"])
+def test_f_t_is_the_mixture_mass_down_the_slope(tmp_path, fluid):
+    """F_T = m_T g sin(theta), m_T the total mass of the mixture (paper, Fig. 8): for the
+    test-preset block (0.3 x 0.3 m over the 0.32 m width; its 0.15 m cells end on the block's
+    faces, and every grain lies inside it) the water that fills its pores is the block's
+    volume less the grains' (rho_w = 1000 kg/m3); a dry twin's m_T is the grains alone."""
+    pytest.importorskip("yade")
+    import math
+    import fluid as fluid_pkg
+    import h5py
+    from yade import O
+    from sim import debris_impact
+    from sim.build import build
+    from sim.run import run
+    if fluid == "mixture" and not fluid_pkg.solver_built():
+        pytest.skip("solver not built (make setup)")
+    params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
+              "out_dir": str(tmp_path), "fluid": fluid, "end_time_s": 0.005}
+    scene = debris_impact.scene_from_params(params)
+    built = build(scene)
+    ch = scene.channel
+    r = np.array([O.bodies[int(i)].shape.radius for i in built.debris.ids])
+    pos = np.array([tuple(O.bodies[int(i)].state.pos) for i in built.debris.ids])
+    assert np.all(pos - r[:, None] >= 0) and np.all(pos + r[:, None] <= [ch.block_length_m, ch.block_height_m, ch.width_m])
+    grains_kg = float(sum(O.bodies[int(i)].state.mass for i in built.debris.ids))
+    run(built, progress=False)
+    water_kg = 0.0
+    if fluid == "mixture":
+        water_kg = 1000.0 * (ch.block_length_m * ch.block_height_m * ch.width_m - np.sum(4 / 3 * math.pi * r ** 3))
+    g_sin = 9.81 * math.sin(math.radians(ch.slope_deg))
+    with h5py.File(scene.outputs.h5_path) as f:
+        a = f["series/debris"].attrs
+        assert a["F_T_N"] == pytest.approx((grains_kg + water_kg) * g_sin, rel=1e-9)
+        assert a["F_T_grains_N"] == pytest.approx(grains_kg * g_sin, rel=1e-12)
+        assert a["water_mass_kg"] == pytest.approx(water_kg, rel=1e-9, abs=0.0)
