@@ -283,90 +283,6 @@ def settle_barrier(scene, built):
     starts at t = 0 from the net at rest. The bonds keep their unstressed reference length,
     so the settled net carries its self-weight tension."""
     from dataclasses import replace
-    from yade import O, NewtonIntegrator, PyRunner, Vector3, utils
-    import __main__
-    from .run import cpu_s
-    placed, barrier = built.placed, scene.barrier
-    free = [int(i) for i in placed.body_ids[~placed.net.anchored]]
-    true = [(O.bodies[i].state.mass, Vector3(O.bodies[i].state.inertia)) for i in free]
-    cpu0 = cpu_s()
-    settled = Settled(kinetic_damping=KineticDamping(free))
-    settled.static_check = StaticCheck(settled, replace(scene.run, static_kinetic_energy_J=0.0,
-                                                        static_unbalanced_ratio=barrier.settle_unbalanced_ratio))
-    scale_masses_for_relaxation(placed, scene.gravity_m_s2)
-    O.dt = scene.run.dt_safety * barrier_dt_limit(placed)
-    engines = O.engines
-    __main__._debrisflow_settle = settled
-    every = scene.run.static_check_interval_steps
-    O.engines = engines + [PyRunner(command="_debrisflow_settle.kinetic_damping()", iterPeriod=1,
-                                    label="kinetic_damping"),      # before newton, as in build
-                           NewtonIntegrator(gravity=(0.0, 0.0, 0.0), damping=0.0, label="newton"),
-                           PyRunner(command="_debrisflow_settle.static_check()", iterPeriod=every,
-                                    label="static_check")]
-    while not settled.static_reached and O.iter < barrier.settle_max_steps:
-        O.run(min(every, barrier.settle_max_steps - O.iter), True)
-    settled.steps, settled.unbalanced_ratio = O.iter, utils.unbalancedForce()
-    if not settled.static_reached:
-        raise ParameterError(f"barrier.settle_unbalanced_ratio={barrier.settle_unbalanced_ratio!r}: "
-                             f"not reached in barrier.settle_max_steps={barrier.settle_max_steps!r} "
-                             f"(unbalanced-force ratio {settled.static_check.unbalanced_ratio:.3g}); "
-                             "raise the steps or the ratio")
-    for i, (mass, inertia) in zip(free, true):
-        st = O.bodies[i].state
-        st.mass, st.inertia = mass, inertia
-        st.vel = st.angVel = Vector3.Zero
-        O.forces.setPermF(i, Vector3.Zero)
-    O.engines = engines
-    O.resetTime()
-    for a, b in placed.bond_body_ids:   # YADE's law zeroes the shear force of a bond made at this step
-        O.interactions[int(a), int(b)].iterMadeReal = -1
-    d = np.array([tuple(O.bodies[int(i)].state.pos) for i in placed.body_ids]) - placed.net.nodes
-    settled.max_elongation_x_m = float(d[:, 0].max())
-    settled.centre_sag_x_m = float(d[centre_column(placed.net), 0].max())
-    settled.cpu_s = cpu_s() - cpu0
-    print(f"[settle] net at rest under gravity after {settled.steps} relaxation steps "
-          f"({settled.cpu_s:.1f} s CPU, unbalanced-force ratio {settled.unbalanced_ratio:.3g}): "
-          f"largest elongation along x {settled.max_elongation_x_m:.4g} m, centre span "
-          f"{settled.centre_sag_x_m:.4g} m", flush=True)
-    return settled
-
-
-@dataclass
-class Settled:
-    """What ``settle_barrier`` did: relaxation steps and CPU, the residual, and the settled
-    sag: the largest elongation along x and that of the centre-span column (Fig. 18)."""
-    steps: int = 0
-    cpu_s: float = 0.0
-    unbalanced_ratio: float = math.inf
-    max_elongation_x_m: float = 0.0
-    centre_sag_x_m: float = 0.0
-    static_reached: bool = False        # set by the StaticCheck
-    static_check: object = None
-    kinetic_damping: object = None
-
-    def attrs(self):
-        return {"settle_steps": self.steps, "settle_cpu_s": self.cpu_s,
-                "settle_unbalanced_ratio": self.unbalanced_ratio,
-                "settled_max_elongation_x_m": self.max_elongation_x_m,
-                "settled_centre_sag_x_m": self.centre_sag_x_m}
-
-
-def centre_column(net):
-    """Indices of the nodes of the column whose mean z is nearest the net's mid-width."""
-    z = net.nodes[:, 2]
-    cols = np.unique(net.col)
-    mean_z = np.array([z[net.col == c].mean() for c in cols])
-    return np.flatnonzero(net.col == cols[np.argmin(np.abs(mean_z - 0.5 * (z.min() + z.max())))])
-
-
-def settle_barrier(scene, built):
-    """Relax the placed net alone (no debris, walls or fluid yet) under gravity to
-    ``barrier.settle_unbalanced_ratio`` by the static relaxation (mass scaling, kinetic
-    damping, ``StaticCheck``), then give the nodes back their true masses and inertia and
-    gravity back to NewtonIntegrator, zero every velocity and reset the clock: the run
-    starts at t = 0 from the net at rest. The bonds keep their unstressed reference length,
-    so the settled net carries its self-weight tension."""
-    from dataclasses import replace
     from yade import (O, Bo1_Sphere_Aabb, ForceResetter, InsertionSortCollider, NewtonIntegrator,
                       PyRunner, Vector3, utils)
     import __main__
@@ -559,8 +475,6 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
             gravity = (0.0, 0.0, 0.0)
         elif settle and scene.barrier.settle_unbalanced_ratio > 0:
             built.settled = settle_barrier(scene, built)    # before the debris and the fluid
-        elif settle and scene.barrier.settle_unbalanced_ratio > 0:
-            built.settled = settle_barrier(scene, built)    # before the debris and the fluid
     if scene.debris is not None:
         _debris(scene, built)
         _restitution_by_pair(scene, built)
@@ -590,8 +504,6 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
         built.writer = H5Writer(scene.outputs.h5_path, scene.to_json(), scene.outputs.flush_interval_wall_s)
         built.writer.set_attr("dt_s", built.dt_s)
         built.writer.set_attr("dt_limit_s", built.dt_limit_s)
-        for key, value in (built.settled.attrs().items() if built.settled is not None else ()):
-            built.writer.set_attr(key, value)
         for key, value in (built.settled.attrs().items() if built.settled is not None else ()):
             built.writer.set_attr(key, value)
         chosen = default_reporters(scene) if reporters is None else reporters

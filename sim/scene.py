@@ -70,9 +70,6 @@ class Barrier:
         check_range("barrier.settle_unbalanced_ratio", self.settle_unbalanced_ratio, 0.0, 1.0,
                     hi_open=True)
         check_int("barrier.settle_max_steps", self.settle_max_steps, lo=1)
-        check_range("barrier.settle_unbalanced_ratio", self.settle_unbalanced_ratio, 0.0, 1.0,
-                    hi_open=True)
-        check_int("barrier.settle_max_steps", self.settle_max_steps, lo=1)
 
     @property
     def props_by_component(self):
@@ -248,11 +245,6 @@ class Scene:
                                  "build the scene with Scene.in_channel")
         if self.point_loads and self.barrier is None:
             raise ParameterError("point_loads need a barrier to act on")
-        if (self.barrier is not None and self.barrier.settle_unbalanced_ratio > 0
-                and self.run.relaxation != "none"):
-            raise ParameterError(f"barrier.settle_unbalanced_ratio={self.barrier.settle_unbalanced_ratio!r}"
-                                 f" with run.relaxation={self.run.relaxation!r}: a relaxation run "
-                                 "settles the net itself; settle only before a dynamic run (0)")
         if (self.barrier is not None and self.barrier.settle_unbalanced_ratio > 0
                 and self.run.relaxation != "none"):
             raise ParameterError(f"barrier.settle_unbalanced_ratio={self.barrier.settle_unbalanced_ratio!r}"
