@@ -332,3 +332,56 @@ def test_f_t_is_the_mixture_mass_down_the_slope(tmp_path, fluid):
         assert a["F_T_N"] == pytest.approx((grains_kg + water_kg) * g_sin, rel=1e-9)
         assert a["F_T_grains_N"] == pytest.approx(grains_kg * g_sin, rel=1e-12)
         assert a["water_mass_kg"] == pytest.approx(water_kg, rel=1e-9, abs=0.0)
+
+
+def test_total_tensile_force_of_a_deformed_net_in_yade_does_not_depend_on_the_numbering():
+    """A net anchored at its top edge, bulged out of plane (up to 20 mm) and stretched
+    downward (0.1 %), one step in YADE, built twice: as the builder numbers it and with its
+    nodes in a random order and half of its bonds listed end to start (YADE keeps the order
+    it is given: those bonds' normal force vectors flip). YADE's normal force is total-form (k_n times the change of length), so
+    the same shape gives the same tensions; the reported Eq. 24 force agrees to 1e-9. YADE's
+    own normal force vectors summed as they come do not agree (they follow the ends' order):
+    that is what the installed orientation removes."""
+    pytest.importorskip("yade")
+    import dataclasses
+    from yade import O, Vector3
+    from sim.build import build
+    from sim.scene import Barrier, RunControl, Scene
+    params = (("width_m", 0.24), ("height_m", 0.2), ("x0_m", 0.0), ("anchor_edges", ("top",)))
+    net = Barrier(barrier_type="hexagonal", net_params=params).build_net()
+    rng = np.random.default_rng(3)
+    perm = rng.permutation(net.node_count)
+    bonds = np.argsort(perm)[net.bonds]
+    flip = rng.random(len(bonds)) < 0.5
+    bonds[flip] = bonds[flip, ::-1]
+    shuffled = dataclasses.replace(net, nodes=net.nodes[perm], bonds=bonds,
+                                   anchored=net.anchored[perm], row=net.row[perm], col=net.col[perm],
+                                   edge_flags=net.edge_flags[perm])
+
+    class Shuffled(Barrier):
+        def build_net(self):
+            return shuffled
+
+    def eq24_and_yade_sum(barrier):
+        built = build(Scene(barrier=barrier, run=RunControl(end_time_s=1.0, dt_s=1e-7)))
+        p0 = built.placed.net.nodes
+        y0, h, z0, w = p0[:, 1].min(), np.ptp(p0[:, 1]), p0[:, 2].min(), np.ptp(p0[:, 2])
+        for k in np.flatnonzero(~built.placed.net.anchored):
+            x, y, z = p0[k]
+            bulge = 0.02 * np.sin(np.pi * (z - z0) / w) * np.sin(np.pi * (y - y0) / h)
+            O.bodies[int(built.placed.body_ids[k])].state.pos = Vector3(x + bulge, y - 1e-3 * (y0 + h - y), z)
+        O.step()
+        writer = AttrWriter()
+        reporter = rep.BondForceReporter(1.0)
+        reporter.report(rep.State(built).view(reporter), writer)
+        eq24 = {row[1]: row[2] for row in writer.rows}["total_tensile_force_N"]
+        yade_sum = np.sum([tuple(O.interactions[int(a), int(b)].phys.normalForce)
+                           for a, b in built.placed.bond_body_ids], axis=0)
+        return eq24, yade_sum
+
+    ref, yade_ref = eq24_and_yade_sum(Barrier(barrier_type="hexagonal", net_params=params))
+    got, yade_got = eq24_and_yade_sum(Shuffled(barrier_type="hexagonal", net_params=params))
+    assert ref > 0
+    assert got == pytest.approx(ref, rel=1e-9)
+    assert np.linalg.norm(yade_ref) == pytest.approx(ref, rel=1e-9)
+    assert abs(np.linalg.norm(yade_got) - ref) > 0.1 * ref
