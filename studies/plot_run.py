@@ -6,13 +6,14 @@ OUT_DIR defaults to ``<RUN>_plots`` next to the file. One PNG a figure, named
 ``<run stem>_<figure>.png``:
 
 * ``impact_force``      impact force on the barrier vs time, with the F_T = m_T g sin(theta)
-                        reference line (Fig. 5);
+                        reference line (Fig. 5; m_T grains plus the block's water, and the
+                        grains' part alone dotted for a mixture);
 * ``mean_velocity``     mean debris velocity along x and along y vs time (Fig. 6);
 * ``tensile_force``     total tensile force in the net (Eq. 24) vs time (Fig. 13);
 * ``net_deformation``   largest elongation along x vs time, and the centre-span profile:
                         the nodes of the centre column, initial and final x against y (Fig. 18);
-* ``retained_mass``     retained mass fraction vs time, and the retained / in-flight / passed
-                        masses;
+* ``retained_mass``     retained mass fraction (grains upstream of the barrier's installed
+                        line) vs time, and the retained / in-flight / passed masses;
 * ``component_forces``  per-component total force and mean force per bond, per-cable force;
 * ``max_bond_force``    the largest bond force vs time (marker per component) and the broken
                         bond count, with the break-log times.
@@ -118,6 +119,11 @@ def fig_impact_force(run, fig):
     f_t = debris.attrs.get("F_T_N") if debris is not None else None
     if f_t is not None:
         ax.axhline(float(f_t), color="k", ls="--", lw=1, label=f"F_T = m_T g sin(theta) = {float(f_t):.4g} N")
+        water = float(debris.attrs.get("water_mass_kg", 0.0))
+        if water > 0:
+            f_g = float(debris.attrs["F_T_grains_N"])
+            ax.axhline(f_g, color="k", ls=":", lw=1, label=f"the grains' part alone = {f_g:.4g} N "
+                                                           f"(m_T includes {water:.4g} kg of water)")
     _time_axis(ax, s)
     ax.set_ylabel(s.label("impact_force_N", "impact force"))
     ax.legend(fontsize=8)

@@ -227,12 +227,24 @@ def smoothed_peak(t, f, window_s=SMOOTHING_WINDOW_S):
     return float(np.max((c[n:] - c[:-n]) / n))
 
 
+def f_t_N(run):
+    """(F_T, its grains' part) [N] of a run: F_T = m_T g sin(theta) with m_T the grains plus
+    the water in the block (paper, Fig. 8; ``sim.reporters.DebrisReporter``). A file written
+    before the water was recorded (no ``water_mass_kg``) holds the grains' F_T only: right
+    for a dry run, unknown (nan) for a mixture."""
+    a = run["debris_attrs"]
+    if "water_mass_kg" in a:
+        return float(a["F_T_N"]), float(a["F_T_grains_N"])
+    grains = float(a.get("F_T_N", np.nan))
+    return (grains if run["scene"].get("fluid") is None else np.nan), grains
+
+
 def metrics(run, **classify_kwargs):
     """The numbers of one impact run (definitions in the summaries' notes)."""
     from .failure_modes import classify
     d, im, b, net = run["debris"], run["impact"], run["bonds"], run["net"]
     m = {}
-    m["F_T_N"] = float(run["debris_attrs"].get("F_T_N", np.nan))
+    m["F_T_N"], m["F_T_grains_N"] = f_t_N(run)
     m["initial_mass_kg"] = float(run["debris_attrs"].get("initial_mass_kg", np.nan))
     m["peak_impact_N"] = _max(im, "impact_force_N")
     m["peak_impact_smoothed_N"] = smoothed_peak(im.get("time_s", np.zeros(0)), im.get("impact_force_N", np.zeros(0)))

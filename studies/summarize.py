@@ -14,9 +14,13 @@ Definitions used in the tables and claims
 * peak impact force: the largest value of ``series/impact/impact_force_N``;
 * stationary impact force: its mean over the last 20 % of the simulated time
   (``studies.runs.STATIONARY_TAIL_FRACTION``);
-* F_T: ``series/debris`` attribute ``F_T_N`` (m_T g sin theta) of the run;
+* F_T: ``series/debris`` attribute ``F_T_N``, m_T g sin theta with m_T the total mass of
+  the mixture (paper, Fig. 8): the grains plus, for a mixture, the water that fills the
+  block's pores as the run starts (``studies.runs.f_t_N``); "F_T grains only" is the grains'
+  part, the normalisation used before (a mixture and its dry twin then shared it);
 * max flow velocity: the largest mean debris velocity along x (the curve of Fig. 6);
-* retained fraction: the last value of ``series/debris/retained_fraction``;
+* retained fraction: the last value of ``series/debris/retained_fraction``: the grains
+  upstream of the barrier's installed line over the initial grain mass;
 * max elongation: the largest ``series/net/max_elongation_x_m``;
 * failure mode: ``studies.failure_modes.classify`` with its default parameters.
 """
@@ -216,6 +220,9 @@ def study_solid_fraction(done, out_dir, written, expected_n):
         axes[0].plot(phi, [r["m"]["peak_impact_N"] / r["m"]["F_T_N"] for r in rs], mk, color=c, label=f"{fluid}: peak / F_T")
         axes[0].plot(phi, [r["m"]["stationary_impact_N"] / r["m"]["F_T_N"] for r in rs], mk, color=c, alpha=0.5,
                      mfc="none", label=f"{fluid}: stationary / F_T")
+        if fluid == "mixture":
+            axes[0].plot(phi, [r["m"]["peak_impact_N"] / r["m"]["F_T_grains_N"] for r in rs], ":", color=c, lw=1,
+                         label="mixture: peak / F_T of the grains alone (old normalisation)")
         axes[1].plot(phi, [100 * r["m"]["retained_fraction"] for r in rs], mk, color=c, label=fluid)
     axes[0].set_ylabel("impact force / F_T [-]"), axes[1].set_ylabel("retained mass [% of initial]")
     for ax in axes:
@@ -231,6 +238,10 @@ def study_solid_fraction(done, out_dir, written, expected_n):
             vals = [r["m"]["peak_impact_N"] / r["m"]["F_T_N"] if key == "peak_norm" else r["m"][key] for r in rs]
             verdict, rule = growth_then_level(phi, vals)
             nums = ", ".join(f"{100 * p:.2f} %: {fmt(v, 3)}" for p, v in zip(phi, vals))
+            if key == "peak_norm" and fluid == "mixture":
+                old = [r["m"]["peak_impact_N"] / r["m"]["F_T_grains_N"] for r in rs]
+                nums += (" (F_T = m_T g sin theta, m_T grains plus water; over the grains' F_T alone: "
+                         + ", ".join(f"{100 * p:.2f} %: {fmt(v, 3)}" for p, v in zip(phi, old)) + ")")
             claims.append(Claim(f"{what} ({fluid}) grows with solid fraction up to ~55 %, then levels off",
                                 nums, verdict, rule))
     pairs = {}
@@ -510,7 +521,7 @@ KINDS = {"slope": study_slope, "solid_fraction": study_solid_fraction,
 
 # columns of the run table (metric key, header)
 COLUMNS = [("peak_impact_N", "peak impact [N]"), ("stationary_impact_N", "stationary impact [N]"),
-           ("F_T_N", "F_T [N]"), ("retained_fraction", "retained fraction"),
+           ("F_T_N", "F_T [N]"), ("F_T_grains_N", "F_T grains only [N]"), ("retained_fraction", "retained fraction"),
            ("max_mean_velocity_x_m_s", "max mean v_x [m/s]"), ("max_elongation_m", "max elongation [m]"),
            ("max_tensile_N", "max total tensile [N]"), ("max_utilisation", "max bond utilisation"),
            ("broken_bonds", "broken bonds"),

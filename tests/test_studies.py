@@ -284,3 +284,58 @@ def test_regenerate_picks_the_table_the_files_belong_to(group1_smoke, tmp_path, 
 def test_strength_transition_verdict(strengths, broken, verdict):
     from studies.summarize import strength_transition_verdict
     assert strength_transition_verdict(strengths, broken).startswith(verdict)
+
+
+# ---------------------------------------------------------------------------------------
+# Group II normalises by F_T = m_T g sin(theta), m_T the grains plus the block's water
+
+def _group2_file(path, fluid, peak_N, grains_kg, water_kg):
+    """A finished run's file with what the Group II summary reads (synthetic numbers)."""
+    import json
+    import h5py
+    g_sin = 9.81 * math.sin(math.radians(35.0))
+    t = np.linspace(0.0, 3.0, 31)
+    with h5py.File(path, "w") as f:
+        f.attrs["scene"] = json.dumps({"fluid": {"type": "FluidSpec"} if fluid == "mixture" else None})
+        f.attrs["wall_time_s"] = 1.0
+        for name, values in (("time_s", t), ("retained_fraction", np.full_like(t, 0.9)),
+                             ("mean_velocity_x_m_s", np.ones_like(t)), ("mean_velocity_y_m_s", np.zeros_like(t))):
+            f.create_dataset(f"series/debris/{name}", data=values[:, None])
+        f.create_dataset("series/impact/time_s", data=t[:, None])
+        f.create_dataset("series/impact/impact_force_N", data=(peak_N * np.sin(np.pi * t / 3.0))[:, None])
+        f.create_dataset("series/net/time_s", data=t[:, None])
+        f.create_dataset("series/net/max_elongation_x_m", data=np.full((len(t), 1), 0.01))
+        a = f["series/debris"].attrs
+        a["initial_mass_kg"], a["water_mass_kg"] = grains_kg, water_kg
+        a["F_T_N"], a["F_T_grains_N"] = (grains_kg + water_kg) * g_sin, grains_kg * g_sin
+
+
+def test_group2_normalises_a_mixture_by_its_grains_and_water(tmp_path):
+    """Every row of group2's table as a synthetic file: at each solid fraction phi the grains
+    weigh 2650 phi V and the block's water 1000 (1 - phi) V (V = 0.189 m^3, the study block),
+    the peak force is 3000 N for the mixture and 2000 N dry. The summary's normalised peaks
+    are peak / ((grains + water) g sin 35) for the mixture and peak / (grains g sin 35) dry,
+    computed here; the mixture's old normalisation by the grains alone is shown beside it."""
+    from studies.summarize import fmt, summarize
+    study = os.path.join(STUDIES_DIR, "group2_solid_fraction")
+    rows = R.study_rows(study)
+    volume_m3 = 0.6 * 0.525 * 0.6
+    g_sin = 9.81 * math.sin(math.radians(35.0))
+    expected = {}
+    for _, _, p, stem in rows:
+        phi, fluid = p["solid_fraction"], p["fluid"]
+        grains, water = 2650.0 * phi * volume_m3, (1000.0 * (1 - phi) * volume_m3 if fluid == "mixture" else 0.0)
+        peak = 3000.0 if fluid == "mixture" else 2000.0
+        _group2_file(str(tmp_path / f"{stem}.h5"), fluid, peak, grains, water)
+        expected[(fluid, phi)] = (peak / ((grains + water) * g_sin), peak / (grains * g_sin))
+    res = summarize(study, str(tmp_path))
+    assert not res["missing"] and os.path.isfile(os.path.join(str(tmp_path), "fig08_solid_fraction.png"))
+    md = open(res["summary"]).read()
+    claims = {line.split("**")[1]: line for line in md.splitlines() if line.startswith("- **")}
+    for fluid in ("mixture", "dry"):
+        line = claims[f"Normalised peak force ({fluid}) grows with solid fraction up to ~55 %, then levels off"]
+        phis = sorted(phi for f, phi in expected if f == fluid)
+        paper = ", ".join(f"{100 * phi:.2f} %: {fmt(expected[(fluid, phi)][0], 3)}" for phi in phis)
+        assert paper in line
+        old = ", ".join(f"{100 * phi:.2f} %: {fmt(expected[(fluid, phi)][1], 3)}" for phi in phis)
+        assert (f"over the grains' F_T alone: {old}" in line) == (fluid == "mixture")
