@@ -30,13 +30,32 @@ class BondReader:
         self.placed = placed
         self.interactions = [O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids]
         self.intact = np.ones(len(self.interactions), dtype=bool)
+        self.gone = []      # broken by YADE itself, not yet logged (``take_gone``)
 
     def refresh_intact(self):
-        """Mark bonds that YADE erased since the last call; return their indices."""
+        """Mark the bonds that YADE broke since the last call: erased (tension, the wire's
+        curve), or with their cohesion broken by the shear limit, which leaves a frictional
+        contact for as long as the nodes stay nearer than the bond's length: it is erased
+        here, a broken bond is gone for good. They wait in ``gone`` for ``take_gone``."""
+        from yade import O
         idx = np.flatnonzero(self.intact)
-        gone = [k for k in idx if not self.interactions[k].isReal]
+        inter = self.interactions
+        if self.placed.law == "wire":
+            gone = [k for k in idx if not inter[k].isReal]
+        else:
+            gone = [k for k in idx if not inter[k].isReal or inter[k].phys.cohesionBroken]
+        for k in gone:
+            if inter[k].isReal:
+                a, b = self.placed.bond_body_ids[k]
+                O.interactions.erase(int(a), int(b))
         self.intact[gone] = False
-        return np.array(gone, dtype=np.int64)
+        self.gone.extend(int(k) for k in gone)
+
+    def take_gone(self):
+        """Indices of the bonds YADE broke since the last call (each returned once)."""
+        self.refresh_intact()
+        out, self.gone = np.array(self.gone, dtype=np.int64), []
+        return out
 
     def read(self):
         """(indices, F_n, |F_s|, |M_twist|, |M_bend|) of the intact bonds; F_n < 0 in tension."""
@@ -103,7 +122,7 @@ class BondBreakage:
     def __call__(self):
         from yade import O
         self.checks += 1
-        native = self.reader.refresh_intact()
+        native = self.reader.take_gone()
         if len(native):
             sig, tau = self._last_sigma[native], self._last_tau[native]
             by_tension = sig / self.placed.sigma_c_Pa[native] >= tau / self.placed.tau_c_Pa[native]

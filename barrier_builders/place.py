@@ -95,6 +95,7 @@ def _set_parallel_bond(phys, geom, props, radius_a, radius_b, length_m, stiffnes
     phys.unp = geom.penetrationDepth          # zero force at the initial length
     phys.normalAdhesion = stiffness_scale * props.sigma_c_Pa * area if math.isfinite(props.sigma_c_Pa) else _NO_LIMIT_N
     phys.shearAdhesion = stiffness_scale * props.tau_c_Pa * area if math.isfinite(props.tau_c_Pa) else _NO_LIMIT_N
+    phys.cohesionDisablesFriction = True       # Eq. 22: shear limit tau_c A, no F_n tan(phi) term
     phys.cohesionBroken = False
     phys.initCohesion = False
     phys.fragile = True

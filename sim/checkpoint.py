@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-STATE_VERSION = 2
+STATE_VERSION = 3
 
 
 def paths(scene, kind="checkpoint"):
@@ -34,6 +34,7 @@ def _python_state(built):
              "cpu_s": built.cpu_before_resume_s + (cpu_s() - built.started_cpu_s)}
     if built.bond_reader is not None:
         state["intact"] = built.bond_reader.intact.copy()
+        state["bonds_gone"] = list(built.bond_reader.gone)     # broken natively, not yet logged
     if built.breakage is not None:
         b = built.breakage
         state["breakage"] = {"rows": list(b.log.rows), "checks": b.checks, "bond_reads": b.bond_reads,
@@ -141,6 +142,7 @@ def resume(scene, reporters=None):
     if built.bond_reader is not None:
         reader = built.bond_reader
         reader.intact = state["intact"]
+        reader.gone = list(state["bonds_gone"])
         reader.interactions = [O.interactions[int(a), int(b)] if ok else None
                                for (a, b), ok in zip(built.placed.bond_body_ids, reader.intact)]
     if built.breakage is not None:

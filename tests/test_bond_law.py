@@ -107,6 +107,49 @@ def test_pure_tension_breaks_at_sigma_c_A_natively():
     assert len(log) == 1 and CRITERIA[int(log[0, 8])] == "tension_native"
 
 
+@pytest.mark.parametrize("axial_fraction", [-0.5, 0.5])
+def test_shear_breaks_at_tau_c_A_under_tension_and_compression(axial_fraction):
+    """Eq. 22 has no friction term: with the bond held at an axial force of 0.5 sigma_c A
+    (tension, -0.5, or compression, +0.5), shear breaks it at tau_c A, within one step's
+    increment. YADE's cohesive law would cap the shear at tau_c A + F_n tan(phi) (F_n > 0 in
+    compression, tan(phi) the nodes' friction coefficient): in tension it would have broken
+    the bond below the 0.9 tau_c A at which this one is still whole, in compression only
+    above tau_c A. Both ends' rotations are held, so no moment adds to sigma or tau."""
+    built, inter, moving = one_bond(sigma_c=WEAK_SIGMA_C, tau_c=WEAK_SIGMA_C)
+    from yade import O
+    limit_N = WEAK_SIGMA_C * AREA
+    pull_speed = 1e-4
+    stretch_m = -axial_fraction * limit_N / (K_N * AREA)        # > 0 lengthens the bond
+    steps = int(round(abs(stretch_m) / (pull_speed * built.dt_s)))
+    drive(moving, steps, vel=(0, 0, math.copysign(pull_speed, stretch_m)))
+    shear_speed = 1e-4
+    increment_N = K_N * AREA * shear_speed * built.dt_s
+    moving.vel = (shear_speed, 0, 0)
+    tan_phi = built.scene.barrier.node.friction_coefficient
+    seen_whole_at = None
+    peak_shear_N = 0.0
+    for _ in range(int(2 * limit_N / increment_N)):
+        O.step()
+        if not inter.isReal or inter.phys.cohesionBroken:      # broken: erased at the next step
+            break
+        f_n = inter.phys.normalForce.dot(inter.geom.normal)       # > 0 in compression
+        f_s = inter.phys.shearForce.norm()
+        assert abs(f_n / (axial_fraction * limit_N) - 1) < 0.05   # held (the shear adds ~2.5 %)
+        assert inter.phys.moment_bending.norm() < 1e-12 and inter.phys.moment_twist.norm() < 1e-12
+        peak_shear_N = f_s
+        if seen_whole_at is None and f_s >= 0.9 * limit_N:
+            seen_whole_at = (f_n, f_s)
+    O.step()
+    assert not inter.isReal, "the bond never broke"
+    assert limit_N - 2 * increment_N <= peak_shear_N <= limit_N
+    f_n, f_s = seen_whole_at
+    old_cap_N = limit_N + f_n * tan_phi
+    assert (f_s > old_cap_N) if axial_fraction < 0 else (peak_shear_N < old_cap_N)
+    built.breakage()
+    log = built.breakage.log.as_array()
+    assert len(log) == 1 and CRITERIA[int(log[0, 8])] == "shear_native"
+
+
 # Bending alone reaches sigma_c at theta = sigma_c / (k_n R): 100 rad for the Table 3 wire,
 # so the bending tests take a weak bond (0.1 rad) and bend it purely: both ends turn
 # opposite ways, which leaves the mid-point where it is (no shear).
