@@ -5,6 +5,7 @@ tests and ``bench/runner_bench.py`` use to show that a run opens no port.
         ...                                    # start the runs
     watch.tree      # listening sockets held by this process or its descendants
     watch.new       # every listening socket that appeared on the machine meanwhile
+    watch.commands  # {pid: command line} of the processes the watch saw in the trees
 """
 import os
 import re
@@ -98,7 +99,7 @@ class PortWatch:
 
     def __init__(self, roots, exclude=(), interval_s=0.2):
         self.roots, self.exclude, self.interval_s = list(roots), set(exclude), interval_s
-        self.tree, self.new, self.samples, self.pids_seen = set(), set(), 0, set()
+        self.tree, self.new, self.samples, self.commands = set(), set(), 0, {}
         self._before = {(a, p) for a, p, _, _ in snapshot()}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
@@ -110,7 +111,8 @@ class PortWatch:
 
     def sample(self):
         tree = set().union(*(descendants(r) for r in self.roots)) - self.exclude
-        self.pids_seen |= tree
+        for pid in tree - set(self.commands):
+            self.commands[pid] = command(pid)
         for a, p, pid, cmd in snapshot():
             if pid in tree:
                 self.tree.add((a, p, cmd))

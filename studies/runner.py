@@ -395,6 +395,7 @@ class DaskExecutor:
 
 class SlurmExecutor:
     """An array job (one task a row) and a summary job after it; ``wait``: follow them."""
+    makes_summary = True
 
     def __init__(self, wait=False, **_):
         self.wait = wait
@@ -496,7 +497,7 @@ def run(plan_, name="local", progress_s=PROGRESS_INTERVAL_S, summary=True, **opt
     if results is None:
         return None
     print(progress_line(plan_.rows, results, 1).replace("; ETA 0 s", "") + f" in {time.time() - t0:.1f} s", flush=True)
-    if summary and not any(row_state(r) in ("running", "pending") for r in plan_.rows):
+    if summary and not getattr(ex, "makes_summary", False) and not any(row_state(r) in ("running", "pending") for r in plan_.rows):
         path = summarize(plan_)
         if path:
             print(f"[runner] summary: {path}", flush=True)

@@ -1,0 +1,294 @@
+"""The study runner (studies/runner.py) on this machine: the `local` executor runs a smoke table
+and nothing it starts listens on a port; a loopback Dask cluster runs the same table with one
+worker killed mid-row (the row resumes on the other worker, every row once, no report lost
+or doubled); the Slurm script's per-task command for two task ids, and a real Slurm when one
+can be started here. Rows are the dry `test` preset (seconds each)."""
+import fcntl
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from sim.validate import ParameterError
+from studies import runner
+from studies import runs as R
+from studies.ports import PortWatch, snapshot
+
+TABLE = os.path.join(R.REPO, "studies", "group1_slope", "smoke.table")
+RUN_TIMEOUT_S = 300
+
+
+def _runner(*args, env=None, **kw):
+    return subprocess.Popen([runner.PYTHON, "-m", "studies.runner", *args], cwd=R.REPO, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            env=dict(os.environ, **(env or {})), **kw)
+
+
+def _reports(h5):
+    with h5py.File(h5, "r") as f:
+        return f["series/impact/time_s"][:, 0]
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    """The smoke table on `local`, 2 jobs, under a port watch of the runner's process tree."""
+    pytest.importorskip("yade")
+    out = tmp_path_factory.mktemp("local")
+    t0 = time.time()
+    proc = _runner("run", TABLE, "-e", "local", "-j", "2", "--out", str(out), "--progress-s", "2")
+    with PortWatch([proc.pid]) as watch:
+        stdout, _ = proc.communicate(timeout=RUN_TIMEOUT_S)
+    print(stdout)
+    return dict(out=out, rc=proc.returncode, stdout=stdout, watch=watch, wall_s=time.time() - t0,
+                rows=runner.plan(TABLE, str(out)).rows)
+
+
+def test_local_runs_the_smoke_table_and_opens_no_port(local_run):
+    assert local_run["rc"] == 0, local_run["stdout"]
+    rows = local_run["rows"]
+    for r in rows:
+        assert runner.row_state(r) == "done", r
+        assert local_run["stdout"].count(f"done line {r.line} ") == 1
+    watch = local_run["watch"]
+    # the watch saw both scene processes while they ran (run by YADE's Python, not the launcher)
+    scenes = [c for c in watch.commands.values() if c.endswith("yade_scripts/debris_impact.py")]
+    assert watch.samples > 20 and len(scenes) == 2, (watch.samples, watch.commands)
+    assert all(c.startswith(f"{runner.PYTHON} ") for c in scenes), scenes
+    assert watch.tree == set(), f"the project listened on {sorted(watch.tree)}"
+    assert os.path.isfile(os.path.join(local_run["out"], "summary.md"))
+    assert re.search(r"2/2 rows done, 0 running, 0 failed, 0 to go", local_run["stdout"])
+
+
+def test_the_port_watch_sees_a_listening_child():
+    """The check above can fail: a child that listens on a loopback port is seen."""
+    code = "import socket, time; s = socket.socket(); s.bind(('127.0.0.1', 0)); s.listen(); time.sleep(1.5)"
+    with PortWatch([os.getpid()]) as watch:
+        subprocess.run([runner.PYTHON, "-c", code], check=True)
+    assert any(a == "127.0.0.1" for a, _, _ in watch.tree), watch.tree
+
+
+def test_a_finished_table_is_skipped(local_run):
+    before = {r.stem: os.path.getsize(r.log) for r in local_run["rows"]}
+    proc = _runner("run", TABLE, "--out", str(local_run["out"]), "--no-summary")
+    stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, stdout
+    assert stdout.count("skipped line") == 2, stdout
+    assert before == {r.stem: os.path.getsize(r.log) for r in local_run["rows"]}   # no scene started
+
+
+def test_a_failed_row_is_reported_and_the_others_go_on(tmp_path):
+    pytest.importorskip("yade")
+    rows = runner.plan(TABLE, str(tmp_path)).rows
+    os.makedirs(rows[0].h5)   # its HDF5 file cannot be written
+    proc = _runner("run", TABLE, "-j", "2", "--out", str(tmp_path), env={"DEBRISFLOW_MAX_STEPS": "300"})
+    stdout, _ = proc.communicate(timeout=RUN_TIMEOUT_S)
+    assert proc.returncode == 1, stdout
+    assert f"FAILED line {rows[0].line} " in stdout and "OutputError" in stdout, stdout   # its log's tail
+    assert runner.row_state(rows[0]) == "failed" and runner.row_state(rows[1]) == "done"
+    assert "1 failed" in stdout
+
+
+def test_unknown_executor_lists_the_valid_ones():
+    with pytest.raises(ParameterError, match=r"'dask', 'local', 'none', 'slurm'"):
+        runner.executor("yade-batch")
+    with pytest.raises(ParameterError, match="--scheduler"):
+        runner.executor("dask")
+
+
+def test_progress_line_eta_from_the_rows_rates(tmp_path):
+    """One row running at 25 % after 10 s (30 s left, 40 s a row), one to start: 70 s on one
+    slot, 35 s on two."""
+    rows = runner.plan(TABLE, str(tmp_path)).rows
+    os.makedirs(os.path.dirname(rows[0].lock))
+    with open(rows[0].log, "w") as f:
+        f.write("[progress] t=0.25 s (25.0 %) wall=10.0 s ETA=30 s 100 steps/s\n")
+    with open(rows[0].lock, "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        assert runner.progress_line(rows, {}, 1).endswith("0/2 rows done, 1 running, 0 failed, 1 to go; ETA 70 s")
+        assert runner.progress_line(rows, {}, 2).endswith("ETA 35 s")
+
+
+# ---------------------------------------------------------------------------------------
+# Dask: a scheduler and two workers on 127.0.0.1
+
+def _start(args, log):
+    return subprocess.Popen([runner.PYTHON, "-m", *args], stdout=open(log, "w"), stderr=subprocess.STDOUT)
+
+
+@pytest.fixture
+def dask_cluster(tmp_path):
+    pytest.importorskip("distributed")
+    sched_file = tmp_path / "scheduler.json"
+    loop = ["--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"]
+    sched = _start(["distributed.cli.dask_scheduler", "--port", "0", *loop, "--scheduler-file", str(sched_file)],
+                   tmp_path / "scheduler.log")
+    procs = [sched]
+    try:
+        deadline = time.time() + 60
+        while not sched_file.is_file() and time.time() < deadline:
+            time.sleep(0.2)
+        address = json.loads(sched_file.read_text())["address"]
+        workers = [_start(["distributed.cli.dask_worker", address, "--nthreads", "1", "--no-nanny", *loop,
+                           "--name", f"w{k}"], tmp_path / f"worker{k}.log") for k in (1, 2)]
+        procs += workers
+        from distributed import Client
+        with Client(address, timeout=60) as c:
+            c.wait_for_workers(2, timeout=60)
+        yield dict(address=address, scheduler=sched, workers=workers)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+
+
+def test_dask_runs_the_smoke_table_with_a_worker_killed_mid_row(dask_cluster, local_run, tmp_path):
+    out = tmp_path / "out"
+    rows = runner.plan(TABLE, str(out)).rows
+    workers = {w.pid: w for w in dask_cluster["workers"]}
+    proc = _runner("run", TABLE, "-e", "dask", "--scheduler", dask_cluster["address"], "--out", str(out),
+                   "--progress-s", "2")
+    killed = None
+    with PortWatch([proc.pid, *workers], exclude=[dask_cluster["scheduler"].pid, *workers]) as watch:
+        deadline = time.time() + RUN_TIMEOUT_S
+        while killed is None and time.time() < deadline and proc.poll() is None:
+            for r in rows:   # a row that has started stepping: kill its worker
+                text = open(r.log).read() if os.path.isfile(r.log) else ""
+                m = re.search(r"on \S+ \(pid (\d+)\), from the start", text)
+                if m and "[debris_impact] preset" in text and int(m.group(1)) in workers:
+                    time.sleep(1.0)
+                    killed = (r, int(m.group(1)))
+                    workers[killed[1]].send_signal(signal.SIGKILL)
+                    break
+            time.sleep(0.2)
+        stdout, _ = proc.communicate(timeout=RUN_TIMEOUT_S)
+    print(stdout)
+    assert killed is not None, "no row started on a worker"
+    assert proc.returncode == 0, stdout
+    row, pid = killed
+    log = open(row.log).read()
+    assert "resumed from" in log and log.count("[runner] done") == 1, log
+    for r in rows:
+        assert stdout.count(f"done line {r.line} ") == 1, stdout   # every row once
+        assert runner.row_state(r) == "done"
+        # nothing lost, nothing doubled: the same report times as the uninterrupted local run
+        mine, theirs = _reports(r.h5), _reports(next(x.h5 for x in local_run["rows"] if x.stem == r.stem))
+        assert len(mine) == len(theirs) and np.all(np.diff(mine) > 0), (len(mine), len(theirs))
+        np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-12)
+    assert watch.tree == set(), f"the project listened on {sorted(watch.tree)}"
+    cluster = {dask_cluster["scheduler"].pid, *workers}
+    print("ports the cluster holds:", sorted((a, port) for a, port, pid, _ in snapshot() if pid in cluster))
+
+
+# ---------------------------------------------------------------------------------------
+# Slurm
+
+def test_slurm_script_runs_a_row_per_task_id(tmp_path):
+    pytest.importorskip("yade")
+    p = runner.plan(TABLE, str(tmp_path))
+    script = runner.write_slurm_script(p)
+    text = open(script).read()
+    assert f"#SBATCH --array=0-{len(p.rows) - 1}" in text and "studies.runner row" in text
+    env = dict(os.environ, DEBRISFLOW_MAX_STEPS="300")
+    for task, r in enumerate(p.rows):
+        out = subprocess.run(["bash", script], env=dict(env, SLURM_ARRAY_TASK_ID=str(task)), capture_output=True,
+                             text=True, timeout=RUN_TIMEOUT_S)
+        assert out.returncode == 0, out.stdout + out.stderr
+        assert f"done line {r.line} " in out.stdout
+        assert runner.row_state(r) == "done" and f"{TABLE}:{r.line} on" in open(r.log).read()
+    again = subprocess.run(["bash", script], env=dict(env, SLURM_ARRAY_TASK_ID="0"), capture_output=True, text=True)
+    assert f"skipped line {p.rows[0].line} " in again.stdout
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+SLURM_START_S = 60
+
+
+@pytest.fixture
+def slurm(tmp_path):
+    """munged, slurmctld and slurmd on this host (root only), in a folder of their own."""
+    missing = [b for b in ("munged", "slurmctld", "slurmd", "sbatch") if shutil.which(b) is None]
+    if missing:
+        pytest.skip(f"no Slurm here ({', '.join(missing)} not installed: tools/setup.sh installs slurm-wlm)")
+    if os.geteuid() != 0 or not os.path.isfile("/etc/munge/munge.key"):
+        pytest.skip("a local Slurm needs root and /etc/munge/munge.key")
+    d = tmp_path / "slurm"
+    for sub in ("state", "spool", "munge"):
+        (d / sub).mkdir(parents=True)
+    conf = d / "slurm.conf"
+    conf.write_text(f"""ClusterName=debrisflow_test
+SlurmctldHost=localhost
+SlurmctldPort={_free_port()}
+SlurmdPort={_free_port()}
+AuthType=auth/munge
+AuthInfo=socket={d}/munge/socket
+SlurmUser=root
+SlurmdUser=root
+StateSaveLocation={d}/state
+SlurmdSpoolDir={d}/spool
+SlurmctldPidFile={d}/slurmctld.pid
+SlurmdPidFile={d}/slurmd.pid
+SlurmctldLogFile={d}/slurmctld.log
+SlurmdLogFile={d}/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+MpiDefault=none
+ReturnToService=2
+NodeName=localhost CPUs={os.cpu_count()} State=UNKNOWN
+PartitionName=test Nodes=localhost Default=YES MaxTime=INFINITE State=UP
+""")
+    env = dict(os.environ, SLURM_CONF=str(conf))
+    subprocess.run(["munged", f"--socket={d}/munge/socket", f"--pid-file={d}/munge/pid", "--force",
+                    f"--log-file={d}/munge/log", f"--seed-file={d}/munge/seed"], check=True, capture_output=True)
+    subprocess.run(["slurmctld", "-f", str(conf)], check=True, env=env)
+    subprocess.run(["slurmd", "-f", str(conf)], check=True, env=env)
+    try:
+        deadline, state = time.time() + SLURM_START_S, ""
+        while time.time() < deadline:
+            state = subprocess.run(["sinfo", "-h", "-o", "%T"], env=env, capture_output=True, text=True).stdout.strip()
+            if state == "idle":
+                break
+            time.sleep(1)
+        else:
+            pytest.skip(f"Slurm did not come up within {SLURM_START_S} s (node state {state!r})")
+        yield env
+    finally:
+        for pid_file in (d / "slurmd.pid", d / "slurmctld.pid", d / "munge" / "pid"):
+            if pid_file.is_file():
+                try:
+                    os.kill(int(pid_file.read_text().split()[0]), signal.SIGTERM)
+                except (ProcessLookupError, ValueError):
+                    pass
+
+
+def test_slurm_runs_the_smoke_table_for_real(slurm, tmp_path):
+    pytest.importorskip("yade")
+    out = tmp_path / "out"
+    proc = _runner("run", TABLE, "-e", "slurm", "--wait", "--out", str(out), "--progress-s", "5",
+                   env=dict(slurm, DEBRISFLOW_MAX_STEPS="300"))
+    stdout, _ = proc.communicate(timeout=RUN_TIMEOUT_S)
+    print(stdout)
+    assert proc.returncode == 0 and "array job" in stdout, stdout
+    for r in runner.plan(TABLE, str(out)).rows:
+        assert runner.row_state(r) == "done", open(r.log).read() if os.path.isfile(r.log) else r
+    summary_logs = list(out.glob("slurm-summary-*.out"))
+    assert summary_logs and "summary:" in summary_logs[0].read_text(), summary_logs
+    assert (out / "summary.md").is_file()
