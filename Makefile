@@ -12,8 +12,7 @@ test: setup
 	$(PY) -m pytest -q tests
 
 demo: setup
-	mkdir -p results
-	cd results && yade-batch -j 1 ../yade_scripts/cable_load_test.table ../yade_scripts/cable_load_test.py
+	$(PY) -m studies.runner run yade_scripts/cable_load_test.table -e local -j 2 --out results
 	$(PY) -m studies.plot_cable_test results/cable_load_test_cable2.h5 results/cable_load_test_cable3.h5 \
 		results/cable_load_test_cable5.h5 results/group3_cable_profiles.png
 
