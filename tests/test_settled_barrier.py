@@ -114,6 +114,28 @@ def test_a_resumed_run_does_not_settle_again(tmp_path, capsys):
         assert f.attrs["settled_max_elongation_x_m"] > 0   # the first run's, kept
 
 
+def test_a_coupled_run_starts_its_solver_on_the_settled_net(tmp_path):
+    import fluid
+    from yade import O
+    if not fluid.solver_built():
+        pytest.skip("solver not built (make setup)")
+    built = build(preset_scene(tmp_path, fluid="mixture", end_time_s=0.1))
+    try:
+        c = built.coupling
+        assert built.settled is not None and O.time == 0.0
+        assert c.exchanges == 0 and c.client.time_s == 0.0      # no fluid step while settling
+        free = built.placed.body_ids[~built.placed.net.anchored]
+        settled, _, _ = node_state([int(i) for i in free])
+        O.run(built.coupling_interval_steps, True)
+        assert c.error is None and c.exchanges == 1
+        assert c.client.time_s == pytest.approx(O.time, rel=1e-9)
+        moved, _, _ = node_state([int(i) for i in free])
+        # the net stays where it settled: the drag of still air on it is nil
+        assert np.abs(moved - settled).max() < 1e-3 * built.settled.max_elongation_x_m
+    finally:
+        built.coupling.stop()
+
+
 def test_a_settle_that_misses_its_target_stops_the_build(tmp_path):
     scene = preset_scene(tmp_path)
     net_only = Scene.in_channel(scene.channel, run=scene.run, barrier=dataclasses.replace(
