@@ -8,6 +8,9 @@ its mixture twin share the packing (same parameters and seed: the same cache ent
 ``initial_speed_m_s`` launches the block down the channel (+x) at that speed (a fast impact);
 ``force_coupling_interval`` runs a coupling interval beyond the drag's stability limit
 (``sim.coupled.check_interval``) with a warning instead of refusing it.
+``settle_unbalanced_ratio`` settles the net alone under gravity before the debris is released
+onto it (``Barrier.settle_unbalanced_ratio``); 0 releases it onto an unstressed net, which
+then sags and rings under its own weight as the debris comes.
 
 Presets (their numerics measured on the accuracy-cost study's scene, studies/accuracy_cost/
 reference/summary.md: CPU time against the finest settings' 1,135 s, and the error of the
