@@ -4,14 +4,10 @@ worker killed mid-row (the row resumes on the other worker, every row once, no r
 or doubled); the Slurm script's per-task command for two task ids, and a real Slurm when one
 can be started here. Rows are the dry `test` preset (seconds each)."""
 import fcntl
-import json
 import os
 import re
-import shutil
 import signal
-import socket
 import subprocess
-import sys
 import time
 
 import h5py
@@ -20,6 +16,7 @@ import pytest
 
 from sim.validate import ParameterError
 from studies import runner
+from studies.clusters import ClusterUnavailable, LocalSlurm, LoopbackDask
 from studies import runs as R
 from studies.ports import PortWatch, snapshot
 
@@ -120,46 +117,23 @@ def test_progress_line_eta_from_the_rows_rates(tmp_path):
 # ---------------------------------------------------------------------------------------
 # Dask: a scheduler and two workers on 127.0.0.1
 
-def _start(args, log):
-    return subprocess.Popen([runner.PYTHON, "-m", *args], stdout=open(log, "w"), stderr=subprocess.STDOUT)
-
-
 @pytest.fixture
 def dask_cluster(tmp_path):
-    pytest.importorskip("distributed")
-    sched_file = tmp_path / "scheduler.json"
-    loop = ["--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"]
-    sched = _start(["distributed.cli.dask_scheduler", "--port", "0", *loop, "--scheduler-file", str(sched_file)],
-                   tmp_path / "scheduler.log")
-    procs = [sched]
     try:
-        deadline = time.time() + 60
-        while not sched_file.is_file() and time.time() < deadline:
-            time.sleep(0.2)
-        address = json.loads(sched_file.read_text())["address"]
-        workers = [_start(["distributed.cli.dask_worker", address, "--nthreads", "1", "--no-nanny", *loop,
-                           "--name", f"w{k}"], tmp_path / f"worker{k}.log") for k in (1, 2)]
-        procs += workers
-        from distributed import Client
-        with Client(address, timeout=60) as c:
-            c.wait_for_workers(2, timeout=60)
-        yield dict(address=address, scheduler=sched, workers=workers)
-    finally:
-        for p in procs:
-            if p.poll() is None:
-                p.terminate()
-        for p in procs:
-            p.wait(timeout=30)
+        with LoopbackDask(tmp_path / "dask", workers=2) as cluster:
+            yield cluster
+    except ClusterUnavailable as why:
+        pytest.skip(str(why))
 
 
 def test_dask_runs_the_smoke_table_with_a_worker_killed_mid_row(dask_cluster, local_run, tmp_path):
     out = tmp_path / "out"
     rows = runner.plan(TABLE, str(out)).rows
-    workers = {w.pid: w for w in dask_cluster["workers"]}
-    proc = _runner("run", TABLE, "-e", "dask", "--scheduler", dask_cluster["address"], "--out", str(out),
+    workers = {w.pid: w for w in dask_cluster.workers}
+    proc = _runner("run", TABLE, "-e", "dask", "--scheduler", dask_cluster.address, "--out", str(out),
                    "--progress-s", "2")
     killed = None
-    with PortWatch([proc.pid, *workers], exclude=[dask_cluster["scheduler"].pid, *workers]) as watch:
+    with PortWatch([proc.pid, *workers], exclude=[dask_cluster.scheduler.pid, *workers]) as watch:
         deadline = time.time() + RUN_TIMEOUT_S
         while killed is None and time.time() < deadline and proc.poll() is None:
             for r in rows:   # a row that has started stepping: kill its worker
@@ -186,7 +160,7 @@ def test_dask_runs_the_smoke_table_with_a_worker_killed_mid_row(dask_cluster, lo
         assert len(mine) == len(theirs) and np.all(np.diff(mine) > 0), (len(mine), len(theirs))
         np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-12)
     assert watch.tree == set(), f"the project listened on {sorted(watch.tree)}"
-    cluster = {dask_cluster["scheduler"].pid, *workers}
+    cluster = {dask_cluster.scheduler.pid, *workers}
     print("ports the cluster holds:", sorted((a, port) for a, port, pid, _ in snapshot() if pid in cluster))
 
 
@@ -210,73 +184,14 @@ def test_slurm_script_runs_a_row_per_task_id(tmp_path):
     assert f"skipped line {p.rows[0].line} " in again.stdout
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-SLURM_START_S = 60
-
-
 @pytest.fixture
 def slurm(tmp_path):
-    """munged, slurmctld and slurmd on this host (root only), in a folder of their own."""
-    missing = [b for b in ("munged", "slurmctld", "slurmd", "sbatch") if shutil.which(b) is None]
-    if missing:
-        pytest.skip(f"no Slurm here ({', '.join(missing)} not installed: tools/setup.sh installs slurm-wlm)")
-    if os.geteuid() != 0 or not os.path.isfile("/etc/munge/munge.key"):
-        pytest.skip("a local Slurm needs root and /etc/munge/munge.key")
-    d = tmp_path / "slurm"
-    for sub in ("state", "spool", "munge"):
-        (d / sub).mkdir(parents=True)
-    conf = d / "slurm.conf"
-    conf.write_text(f"""ClusterName=debrisflow_test
-SlurmctldHost=localhost
-SlurmctldPort={_free_port()}
-SlurmdPort={_free_port()}
-AuthType=auth/munge
-AuthInfo=socket={d}/munge/socket
-SlurmUser=root
-SlurmdUser=root
-StateSaveLocation={d}/state
-SlurmdSpoolDir={d}/spool
-SlurmctldPidFile={d}/slurmctld.pid
-SlurmdPidFile={d}/slurmd.pid
-SlurmctldLogFile={d}/slurmctld.log
-SlurmdLogFile={d}/slurmd.log
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-JobAcctGatherType=jobacct_gather/none
-SelectType=select/cons_tres
-SelectTypeParameters=CR_CPU
-MpiDefault=none
-ReturnToService=2
-NodeName=localhost CPUs={os.cpu_count()} State=UNKNOWN
-PartitionName=test Nodes=localhost Default=YES MaxTime=INFINITE State=UP
-""")
-    env = dict(os.environ, SLURM_CONF=str(conf))
-    subprocess.run(["munged", f"--socket={d}/munge/socket", f"--pid-file={d}/munge/pid", "--force",
-                    f"--log-file={d}/munge/log", f"--seed-file={d}/munge/seed"], check=True, capture_output=True)
-    subprocess.run(["slurmctld", "-f", str(conf)], check=True, env=env)
-    subprocess.run(["slurmd", "-f", str(conf)], check=True, env=env)
+    """munged, slurmctld and slurmd on this host, or a skip that says why not."""
     try:
-        deadline, state = time.time() + SLURM_START_S, ""
-        while time.time() < deadline:
-            state = subprocess.run(["sinfo", "-h", "-o", "%T"], env=env, capture_output=True, text=True).stdout.strip()
-            if state == "idle":
-                break
-            time.sleep(1)
-        else:
-            pytest.skip(f"Slurm did not come up within {SLURM_START_S} s (node state {state!r})")
-        yield env
-    finally:
-        for pid_file in (d / "slurmd.pid", d / "slurmctld.pid", d / "munge" / "pid"):
-            if pid_file.is_file():
-                try:
-                    os.kill(int(pid_file.read_text().split()[0]), signal.SIGTERM)
-                except (ProcessLookupError, ValueError):
-                    pass
+        with LocalSlurm(tmp_path / "slurm") as env:
+            yield env
+    except ClusterUnavailable as why:
+        pytest.skip(str(why))
 
 
 def test_slurm_runs_the_smoke_table_for_real(slurm, tmp_path):
