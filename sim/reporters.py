@@ -296,12 +296,11 @@ def node_normals(positions_m, pairs):
     n = len(positions_m)
     d = positions_m[j] - positions_m[i]             # about the node: no cancellation
     count = np.bincount(i, minlength=n).astype(float)
-    mean = np.zeros((n, 3))
-    outer = np.zeros((n, 3, 3))
-    np.add.at(mean, i, d)
-    np.add.at(outer, i, np.einsum("ni,nj->nij", d, d))
-    mean /= count[:, None]
-    cov = outer / count[:, None, None] - np.einsum("ni,nj->nij", mean, mean)
+    mean = np.stack([np.bincount(i, d[:, a], n) for a in range(3)], axis=1) / count[:, None]
+    cov = np.empty((n, 3, 3))
+    for a in range(3):
+        for b in range(a, 3):
+            cov[:, a, b] = cov[:, b, a] = np.bincount(i, d[:, a] * d[:, b], n) / count - mean[:, a] * mean[:, b]
     _, vecs = np.linalg.eigh(cov)
     normal = vecs[:, :, 0]
     normal *= np.where(normal[:, 0] < 0, -1.0, 1.0)[:, None]
