@@ -6,6 +6,8 @@
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
 - scaling: DEM cost against the body count, fluid cost against the cell count, exponents;
 - memory: peak resident memory of each preset's coupled scene, solver included;
+- runner: studies.runner's wall time and own overhead per row on local (1, 2 jobs), a loopback
+  Dask cluster (and one worker killed mid-row) and a one-host Slurm, with the ports each opened;
 - demo: ``make demo`` in a fresh clone with an empty solver cache (the OpenFOAM source
   download and the solver build included; the apt packages are taken as installed).
 Each part runs in its own process; run on an otherwise idle machine.
@@ -60,6 +62,7 @@ PARTS = {
                                 json.loads((BENCH / "coupling_results.json").read_text()))[1],
     "scaling": lambda: (_module("scaling"), json.loads((BENCH / "scaling_results.json").read_text()))[1],
     "memory": lambda: (_module("memory"), json.loads((BENCH / "memory_results.json").read_text()))[1],
+    "runner": lambda: (_module("runner_bench"), json.loads((BENCH / "runner_results.json").read_text()))[1],
     "demo": demo,
 }
 

@@ -67,6 +67,10 @@ class LoopbackDask:
             raise
         return self
 
+    @property
+    def pids(self):
+        return [p.pid for p in [self.scheduler, *self.workers] if p is not None]
+
     def __exit__(self, *exc):
         procs = [p for p in [self.scheduler, *self.workers] if p is not None]
         for p in procs:
@@ -97,6 +101,17 @@ class LocalSlurm:
 
     def _pid_files(self):
         return [os.path.join(self.folder, n) for n in ("slurmd.pid", "slurmctld.pid", "munged.pid")]
+
+    @property
+    def pids(self):
+        """The daemons' pids (slurmd first: the jobs' processes are its descendants)."""
+        out = []
+        for path in self._pid_files():
+            try:
+                out.append(int(open(path).read().split()[0]))
+            except (OSError, ValueError, IndexError):
+                pass
+        return out
 
     def __enter__(self):
         missing = [b for b in ("munged", "slurmctld", "slurmd", "sbatch", "sinfo") if shutil.which(b) is None]
@@ -158,8 +173,8 @@ PartitionName=local Nodes=localhost Default=YES MaxTime=INFINITE State=UP
         return self.env
 
     def __exit__(self, *exc):
-        for path in self._pid_files():
+        for pid in self.pids:
             try:
-                os.kill(int(open(path).read().split()[0]), signal.SIGTERM)
-            except (OSError, ValueError, IndexError):
+                os.kill(pid, signal.SIGTERM)
+            except OSError:
                 pass

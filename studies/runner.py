@@ -13,6 +13,7 @@ Executors (``EXECUTORS``):
 - ``dask``: an existing Dask cluster (``--scheduler``); a row is one task. The workers need this
   checkout and the results folder at the same paths (a shared file system); a row whose
   worker dies is run again by the scheduler on another worker and resumes from its checkpoint.
+  Stopping the runner drops the rows not started; the running ones finish on their workers.
 - ``slurm``: writes ``<out>/<table stem>.slurm.sh``, an array job of one task a row (each runs
   ``studies.runner row``), and submits it with ``sbatch`` where it exists, with the summary as
   a job that runs after it (``--wait``: follow it here until it ends).
@@ -203,7 +204,7 @@ def run_row(row, stop=None):
     t0 = time.time()
     host = socket.gethostname()
     result = dict(line=row.line, description=row.description, stem=row.stem, host=host, pid=os.getpid(),
-                  resumed=False, child_wall_s=0.0, log=row.log)
+                  slot=f"{host}:{os.getpid()}:{threading.get_ident()}", resumed=False, child_wall_s=0.0, log=row.log)
     os.makedirs(os.path.dirname(row.lock), exist_ok=True)
     with open(row.lock, "a") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)   # an earlier attempt at this row stops (and checkpoints) first
@@ -406,17 +407,19 @@ class SlurmExecutor:
             print(f"[runner] wrote {script}; there is no sbatch here: on the cluster run `sbatch {script}`, "
                   f"then `{summary_command(plan_)}`", flush=True)
             return None
-        job = subprocess.run(["sbatch", "--parsable", script], check=True, capture_output=True,
-                             text=True).stdout.strip().split(";")[0]
-        summary = subprocess.run(["sbatch", "--parsable", f"--dependency=afterany:{job}", "--job-name=summary",
-                                  f"--output={plan_.out_dir}/slurm-summary-%j.out", f"--chdir={R.REPO}",
-                                  "--wrap", summary_command(plan_)],
-                                 check=True, capture_output=True, text=True).stdout.strip().split(";")[0]
-        print(f"[runner] submitted {script}: array job {job}, summary job {summary}", flush=True)
+        jobs = [subprocess.run(["sbatch", "--parsable", script], check=True, capture_output=True,
+                               text=True).stdout.strip().split(";")[0]]
+        if plan_.study_dir:
+            jobs.append(subprocess.run(["sbatch", "--parsable", f"--dependency=afterany:{jobs[0]}", "--job-name=summary",
+                                        f"--output={plan_.out_dir}/slurm-summary-%j.out", f"--chdir={R.REPO}",
+                                        "--wrap", summary_command(plan_)],
+                                       check=True, capture_output=True, text=True).stdout.strip().split(";")[0])
+        print(f"[runner] submitted {script}: array job {jobs[0]}"
+              + (f", summary job {jobs[1]}" if len(jobs) > 1 else ""), flush=True)
         if not self.wait:
             return None
         last = time.time()
-        while subprocess.run(["squeue", "-h", "-j", f"{job},{summary}"], capture_output=True, text=True).stdout.strip():
+        while subprocess.run(["squeue", "-h", "-j", ",".join(jobs)], capture_output=True, text=True).stdout.strip():
             if time.time() - last >= progress_s:
                 print(progress_line(plan_.rows, {}, 1), flush=True)
                 last = time.time()
@@ -538,8 +541,9 @@ def main(argv=None):
             for r in p.rows:
                 print(f"line {r.line} ({r.description}): {row_state(r)}")
             print(progress_line(p.rows, {}, 1))
-            if a.summarize:
-                print(f"[runner] summary: {summarize(p)}")
+            summary = summarize(p) if a.summarize else None
+            if summary:
+                print(f"[runner] summary: {summary}")
             return 0 if all(row_state(r) == "done" for r in p.rows) else 3
         results = run(p, a.executor, a.progress_s, not a.no_summary, jobs=a.jobs, scheduler=a.scheduler, wait=a.wait)
     except ParameterError as err:
