@@ -105,6 +105,24 @@ def _slurm_run(daemons):
             "ports": dict(_ports(watch), cluster=ports["cluster"]), "out": out}
 
 
+def dask_killed(ref):
+    """The Dask run with one worker killed mid-row, against ``ref`` (the run without a kill)."""
+    with LoopbackDask(tempfile.mkdtemp(prefix="runner_bench_dask_kill_"), workers=2) as c:
+        k = {}
+        r = _run("dask", c.pids, c.pids, kill=_killer({w.pid: w for w in c.workers}, k), scheduler=c.address)
+    r["killed"] = k
+    r["extra_wall_s"] = r["wall_s"] - ref["wall_s"]
+    # the killed row's work lost: its attempt until the kill plus its resumed run, less an uninterrupted
+    # row of the same run (the rows cost alike; the same run, because the machine's load varies)
+    others = [t for stem, t in r["row_by_stem"].items() if stem != k["row"]]
+    k["resumed_row_s"] = r["row_by_stem"][k["row"]]
+    k["lost_row_s"] = k["first_attempt_s"] + k["resumed_row_s"] - sum(others) / len(others)
+    log = open(next(x.log for x in runner.plan(str(TABLE), r["out"], script=SCRIPT).rows if x.stem == k["row"])).read()
+    k["sigterm_at_sim_s"] = float(re.search(r"SIGTERM at t = ([0-9.eE+-]+) s", log).group(1))
+    k["resumed_at_sim_s"] = float(re.search(r"resumed from \S+ at t = ([0-9.eE+-]+) s", log).group(1))
+    return r
+
+
 def main():
     res = {"table": str(TABLE.relative_to(BENCH.parent)), "preset": "test"}
     t0 = time.time()
@@ -115,17 +133,7 @@ def main():
     res["local_j2"] = _run("local", jobs=2)
     with LoopbackDask(tempfile.mkdtemp(prefix="runner_bench_dask_"), workers=2) as c:
         res["dask_2_workers"] = _run("dask", c.pids, c.pids, scheduler=c.address)
-    with LoopbackDask(tempfile.mkdtemp(prefix="runner_bench_dask_kill_"), workers=2) as c:
-        record = {}
-        r = _run("dask", c.pids, c.pids, kill=_killer({w.pid: w for w in c.workers}, record), scheduler=c.address)
-        r["killed"] = record
-        res["dask_2_workers_one_killed"] = r
-    r, ref = res["dask_2_workers_one_killed"], res["dask_2_workers"]
-    r["extra_wall_s"] = r["wall_s"] - ref["wall_s"]
-    # the killed row's work lost: its attempt until the kill plus its resumed run, less the row uninterrupted
-    k = r["killed"]
-    k["resumed_row_s"] = r["row_by_stem"][k["row"]]
-    k["lost_row_s"] = k["first_attempt_s"] + k["resumed_row_s"] - ref["row_by_stem"][k["row"]]
+    res["dask_2_workers_one_killed"] = dask_killed(res["dask_2_workers"])
     slurm = LocalSlurm(tempfile.mkdtemp(prefix="runner_bench_slurm_"))
     try:
         with slurm as env:
