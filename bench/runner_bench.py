@@ -23,6 +23,7 @@ import tempfile
 import threading
 import time
 
+from bench.run_all import machine
 from studies import runner
 from studies.clusters import ClusterUnavailable, LocalSlurm, LoopbackDask
 from studies.ports import PortWatch, snapshot
@@ -144,6 +145,8 @@ def main():
                 os.environ.pop("SLURM_CONF")
     except ClusterUnavailable as why:
         res["slurm_local"] = {"skipped": str(why)}
+    res["machine"] = machine()
+    res["load_average_1_5_15"] = os.getloadavg()   # other work on the machine: timings vary with it
     (BENCH / "runner_results.json").write_text(json.dumps(res, indent=2))
     print(json.dumps(res, indent=2))
 
