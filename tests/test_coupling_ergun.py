@@ -91,6 +91,7 @@ def test_lattice_bed_drop_is_koch_hill_between_carman_kozeny_and_ergun(eps_f):
         assert eps_cells[interior] == pytest.approx(eps_f, rel=1e-9)
         assert dp == pytest.approx(koch_hill_dense(eps_f, u), rel=1e-9), re
         ratio = dp / ergun(eps_f, u)
+        print(f"eps_f {eps_f:g} Re {re:g}: exchange / Ergun {ratio:.3f}")
         inertial = 9 * koch_hill_f3(eps_f) * eps_f ** 3 / 1.75
         lo, hi = min(1.2, inertial), max(1.2, inertial)
         assert lo * (1 - 1e-9) <= ratio <= hi * (1 + 1e-9), (re, ratio, lo, hi)
@@ -121,5 +122,6 @@ def test_random_packing_drop_against_ergun(packed_bed, u_sup):
     assert 0.4 < e_bed < 0.6 and np.all(1 - e_cells >= 0.4)
     per_cell = np.array([koch_hill_dense(e, u_sup) for e in e_cells])
     assert per_cell.min() * (1 - 1e-9) <= dp <= per_cell.max() * (1 + 1e-9)
+    print(f"packing eps_f {e_bed:.3f} U {u_sup:g} m/s: exchange / Ergun {dp / ergun(e_bed, u_sup):.3f}")
     if u_sup <= 1e-7:
         assert 1.0 <= dp / ergun(e_bed, u_sup) <= 1.45
