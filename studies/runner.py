@@ -188,6 +188,17 @@ _RUNNING = {}              # stem -> Popen of this process's running rows (SIGTE
 _RUNNING_LOCK = threading.Lock()
 
 
+def _stopper(stop):
+    """A signal handler: no row starts any more, the running ones get SIGTERM (they stop
+    between two steps with a checkpoint)."""
+    def handler(signum, frame):
+        stop.set()
+        with _RUNNING_LOCK:
+            for proc in _RUNNING.values():
+                proc.send_signal(signal.SIGTERM)
+    return handler
+
+
 def tail(path, n=LOG_TAIL_LINES):
     try:
         with open(path, "rb") as f:
@@ -359,14 +370,7 @@ class LocalExecutor:
 
     def run(self, plan_, progress_s):
         stop = threading.Event()
-
-        def on_signal(signum, frame):
-            stop.set()
-            with _RUNNING_LOCK:
-                for proc in _RUNNING.values():
-                    proc.send_signal(signal.SIGTERM)
-
-        previous = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+        previous = {s: signal.signal(s, _stopper(stop)) for s in (signal.SIGTERM, signal.SIGINT)}
         try:
             with ThreadPoolExecutor(self.jobs) as pool:
                 futures = {pool.submit(run_row, r, stop): r for r in plan_.rows}
@@ -533,8 +537,9 @@ def main(argv=None):
         lines = [a.line] if a.cmd == "row" else [int(x) for x in a.lines.split(",")] if getattr(a, "lines", None) else None
         p = plan(a.table, a.out, a.study, a.script, lines, a.threads)
         if a.cmd == "row":
-            signal.signal(signal.SIGTERM, lambda s, f: [proc.send_signal(s) for proc in list(_RUNNING.values())])
-            res = run_row(p.rows[0])
+            stop = threading.Event()
+            signal.signal(signal.SIGTERM, _stopper(stop))   # a batch system's stop
+            res = run_row(p.rows[0], stop)
             _report(res)
             return 0 if res["status"] in ("done", "skipped") else 1
         if a.cmd == "status":
