@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .timestep import contact_critical_dt
 from .validate import check_range, non_negative, positive
 
 
@@ -52,12 +53,20 @@ def hertz_peak(m_eff_kg, r_eff_m, e_eff_Pa, speed_m_s):
     return overlap, 4.0 / 3.0 * e_eff_Pa * math.sqrt(r_eff_m) * overlap**1.5
 
 
-def hertz_critical_dt(m_eff_kg, r_eff_m, e_eff_Pa, speed_m_s):
-    """2 sqrt(m*/k) with k = 2 E* sqrt(R* d) the tangent normal stiffness at the peak overlap
-    of an impact at ``speed_m_s`` (the stiffest the contact gets). Mindlin's shear stiffness
-    is below the normal one for nu >= 0, so the normal one bounds the step."""
+def mindlin_shear_modulus(young_a, poisson_a, young_b, poisson_b):
+    """G* of a Mindlin pair: 1/G* = (2 - nu_a)/G_a + (2 - nu_b)/G_b; YADE's MindlinPhys has
+    k_s = 8 G* sqrt(R* d) beside k_n = 2 E* sqrt(R* d)."""
+    g_a, g_b = young_a / (2 * (1 + poisson_a)), young_b / (2 * (1 + poisson_b))
+    return 1.0 / ((2 - poisson_a) / g_a + (2 - poisson_b) / g_b)
+
+
+def hertz_critical_dt(m_eff_kg, r_eff_m, e_eff_Pa, g_eff_Pa, speed_m_s):
+    """Step bound of a Hertz-Mindlin contact at its stiffest, the peak overlap d of an impact
+    at ``speed_m_s``: tangent k_n = 2 E* sqrt(R* d), k_s = 8 G* sqrt(R* d), and the faster of
+    the normal and the tangential-with-rotation mode (``timestep.contact_critical_dt``)."""
     overlap, _ = hertz_peak(m_eff_kg, r_eff_m, e_eff_Pa, speed_m_s)
-    return 2.0 * math.sqrt(m_eff_kg / (2.0 * e_eff_Pa * math.sqrt(r_eff_m * overlap)))
+    root = math.sqrt(r_eff_m * overlap)
+    return contact_critical_dt(m_eff_kg, 2.0 * e_eff_Pa * root, 8.0 * g_eff_Pa * root)
 
 
 def pair_dt(radius_a_m, mat_a, radius_b_m, mat_b, speed_m_s, b_is_fixed=False):
@@ -70,4 +79,5 @@ def pair_dt(radius_a_m, mat_a, radius_b_m, mat_b, speed_m_s, b_is_fixed=False):
         m_eff = m_a if b_is_fixed else m_a * m_b / (m_a + m_b)
         r_eff = radius_a_m * radius_b_m / (radius_a_m + radius_b_m)
     e_eff = effective_modulus(mat_a.young_Pa, mat_a.poisson, mat_b.young_Pa, mat_b.poisson)
-    return hertz_critical_dt(m_eff, r_eff, e_eff, speed_m_s)
+    g_eff = mindlin_shear_modulus(mat_a.young_Pa, mat_a.poisson, mat_b.young_Pa, mat_b.poisson)
+    return hertz_critical_dt(m_eff, r_eff, e_eff, g_eff, speed_m_s)

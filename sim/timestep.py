@@ -1,4 +1,13 @@
-"""The DEM time step from the stiffest thing in the scene.
+"""The DEM time step from the stiffest thing in the scene: 2 / omega_max of its fastest mode.
+
+A contact between spheres a and b has two modes: normal, omega^2 = k_n / m* (1/m* = 1/m_a +
+1/m_b), and tangential with rotation, where the contact point's slip u_b - u_a + R_a phi_a +
+R_b phi_b stretches the shear spring k_s: omega^2 = k_s (1/m_a + 1/m_b + R_a^2/J_a + R_b^2/J_b)
+= 3.5 k_s / m* for solid spheres (J = 2/5 m R^2; a fixed body or a wall drops its terms).
+With Mindlin's k_s / k_n = 4 G* / E* (2 (1 - nu) / (2 - nu) = 0.82 for like materials at
+nu = 0.3) the tangential mode is 1.7x faster than the normal one, and sets a contact's step
+(``contact_critical_dt``). Both bounds hold for the undamped system: dt_safety < 1 is stable
+for an isolated contact and for the whole bonded net alike.
 
 For bonds the bound is Gershgorin's on the mass-scaled stiffness matrix M^-1/2 K M^-1/2 of
 the linearised net: each node's largest row sum bounds omega_max^2, and the central
@@ -16,6 +25,16 @@ Anchored nodes are not unknowns: their rows are left out and their coupling term
 their neighbours' rows.
 """
 import numpy as np
+
+# 1 + m R^2 / J for a solid sphere: its spin adds 2.5x its translation to a tangential slip
+SPHERE_SPIN_FACTOR = 3.5
+
+
+def contact_critical_dt(m_eff_kg, k_normal_N_m, k_shear_N_m):
+    """2 / omega_max (s) of a sphere contact: the faster of its normal mode and its tangential
+    mode with rotation (module docstring)."""
+    omega2 = max(k_normal_N_m, SPHERE_SPIN_FACTOR * k_shear_N_m) / m_eff_kg
+    return 2.0 / np.sqrt(omega2)
 
 
 def bond_critical_dt(mass_kg, inertia_kg_m2, bonds, k_axial_N_m, k_shear_N_m, k_bend_Nm,

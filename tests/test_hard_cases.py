@@ -5,6 +5,7 @@ its physical outcome."""
 import dataclasses
 import math
 import os
+import warnings
 
 import h5py
 import numpy as np
@@ -71,6 +72,137 @@ def test_elastic_bounces_with_e_1_keep_their_energy():
     while body.state.pos[1] < r:            # out of the contact: no elastic energy stored
         O.step()
     assert abs(energy() / e0 - 1) < 5e-3
+
+
+def resting_sphere_on_the_bed(max_impact_speed_m_s, dt_safety=0.5):
+    """A sphere (e = 1, no damping anywhere) placed at its static overlap on the bed; returns
+    the built scene, the body, its contact and YADE's tangent k_n, k_s there."""
+    from yade import O
+    r, g = 0.04, 9.81
+    scene = Scene.in_channel(Channel(slope_deg=0.0),
+                             debris=Debris(spheres=(LooseSphere((1.0, r - 1e-6, 0.6), r),),
+                                           material=ContactMaterial(restitution=1.0),
+                                           max_impact_speed_m_s=max_impact_speed_m_s),
+                             walls=Walls(faces=("bed",), material=ContactMaterial(young_Pa=700e9, restitution=1.0)),
+                             run=RunControl(end_time_s=10.0, watchdog_interval_steps=0, dt_safety=dt_safety))
+    built = build(scene)
+    body = O.bodies[int(built.debris.ids[0])]
+    dt = O.dt
+    O.dt = 1e-9
+    O.step()                                # the contact and its Hertz coefficients
+    contact = [i for i in body.intrs() if i.isReal][0]
+    overlap = (body.state.mass * g / contact.phys.kno) ** (2 / 3)    # F = k_no d^1.5 = m g
+    body.state.pos, body.state.vel = (1.0, r - overlap, 0.6), (0.0, 0.0, 0.0)
+    O.step()
+    O.dt = dt
+    k_n = 1.5 * contact.phys.kno * math.sqrt(overlap)
+    k_s = contact.phys.kso * math.sqrt(overlap)
+    return built, body, contact, k_n, k_s
+
+
+def nudged_slip_growth(body, steps=2000, nudge_m_s=1e-5):
+    """Largest sideways speed over ``steps`` steps after a sideways nudge, over the nudge."""
+    from yade import O
+    body.state.vel = (nudge_m_s, 0.0, 0.0)
+    peak = 0.0
+    for _ in range(steps):
+        O.step()
+        peak = max(peak, abs(body.state.vel[0]))
+    return peak / nudge_m_s
+
+
+def test_tangential_mode_with_rotation_bounds_the_contact_step():
+    """A sphere resting on the bed (e = 1), nudged sideways, rocks on its contact: the slip
+    u + R phi stretches the shear spring k_s, so omega_t^2 = k_s (1/m + R^2/J) = 3.5 k_s / m,
+    against omega_n^2 = k_n / m for the normal mode (k_s / k_n = 0.82: omega_t = 1.7 omega_n).
+    Leap-frog keeps a mode of omega dt < 2 bounded, its speed within 1/sqrt(1 - (omega dt/2)^2)
+    of its start, and lets one above grow each step. The scene's speed bound is set so that
+    the contact bound sees the resting normal stiffness: its automatic step (dt_safety 0.99)
+    must keep the rocking bounded; a step from the normal mode alone would not."""
+    from yade import O
+    from sim.contacts import DEBRIS, effective_modulus
+    r, m = 0.04, DEBRIS.density_kg_m3 * 4 / 3 * math.pi * 0.04**3
+    built, body, contact, k_n, k_s = resting_sphere_on_the_bed(1.0)
+    omega_t = math.sqrt(3.5 * k_s / body.state.mass)
+    bound_at_095 = 1 / math.sqrt(1 - 0.95**2)
+    for factor in (0.95, 1.05):                  # either side of the mode's limit 2 / omega_t
+        built, body, contact, k_n, k_s = resting_sphere_on_the_bed(1.0)
+        O.dt = factor * 2 / omega_t
+        growth = nudged_slip_growth(body)
+        assert (growth <= bound_at_095) == (factor < 1), (factor, growth)
+    # the speed whose peak overlap on the bed gives the bound this resting k_n (Hertz: k_n =
+    # 2 E* sqrt(R d), (8/15) E* sqrt(R) d^2.5 = m v^2 / 2, R the sphere's radius for a wall)
+    e_eff = effective_modulus(DEBRIS.young_Pa, DEBRIS.poisson, 700e9, DEBRIS.poisson)
+    peak = k_n**2 / (4 * e_eff**2 * r)
+    speed = math.sqrt(16 / 15 * e_eff * math.sqrt(r) * peak**2.5 / m)
+    built, body, contact, k_n, k_s = resting_sphere_on_the_bed(speed, dt_safety=0.99)
+    assert built.dt_s <= 0.99 * 2 / omega_t * (1 + 1e-9)
+    assert nudged_slip_growth(body) <= 1 / math.sqrt(1 - (built.dt_s * omega_t / 2)**2)
+
+
+def chain_omega_max(n_bonds, length_m, k_n, k_s, k_b, k_t, mass_kg, inertia_kg_m2):
+    """Exact fastest mode of a straight chain clamped at its first node, from its stiffness
+    matrix written here: per bond, axial 1/2 k_n (u_j - u_i)^2, twist 1/2 k_t (psi_j - psi_i)^2,
+    and in each bending plane 1/2 k_s (w_j - w_i - a (phi_i + phi_j))^2 + 1/2 k_b (phi_j -
+    phi_i)^2 with a = L/2 (the shear at the bond's mid-point; both planes alike)."""
+    a, n = length_m / 2, n_bonds + 1
+    k_bend_plane = np.zeros((2 * n, 2 * n))     # (w, phi) per node
+    k_axial, k_twist = np.zeros((n, n)), np.zeros((n, n))
+    for i in range(n_bonds):
+        j = i + 1
+        g = np.zeros(2 * n)
+        g[[2 * i, 2 * j, 2 * i + 1, 2 * j + 1]] = -1, 1, -a, -a
+        h = np.zeros(2 * n)
+        h[[2 * i + 1, 2 * j + 1]] = -1, 1
+        k_bend_plane += k_s * np.outer(g, g) + k_b * np.outer(h, h)
+        d = np.zeros(n)
+        d[[i, j]] = -1, 1
+        k_axial += k_n * np.outer(d, d)
+        k_twist += k_t * np.outer(d, d)
+    inv_sqrt_m = np.tile([1 / np.sqrt(mass_kg), 1 / np.sqrt(inertia_kg_m2)], n)[2:]
+    bend = k_bend_plane[2:, 2:] * np.outer(inv_sqrt_m, inv_sqrt_m)
+    return np.sqrt(max(np.linalg.eigvalsh(bend).max(), np.linalg.eigvalsh(k_axial[1:, 1:]).max() / mass_kg,
+                       np.linalg.eigvalsh(k_twist[1:, 1:]).max() / inertia_kg_m2))
+
+
+@pytest.mark.parametrize("shear_to_normal,length_m", [(1.0, 0.02), (0.5, 0.05), (2.0, 0.012), (0.2, 0.2)])
+def test_bond_step_bound_covers_the_shear_rotation_coupling(shear_to_normal, length_m):
+    """The bonds' Gershgorin bound (``sim.timestep``) never exceeds the exact limit 2/omega_max
+    of a chain whose shear couples translation and rotation, and YADE's bond law is that
+    chain: undamped, a chain nudged at 0.97 of the exact limit stays bounded, at 1.03 it
+    grows (so the coupling the bound covers is the one the law has)."""
+    from yade import O
+    from barrier_builders.parallel_bond import BondProperties, section, stiffnesses
+    from sim.timestep import bond_critical_dt
+    n_bonds, radius = 5, 0.005
+    props = BondProperties(shear_to_normal=shear_to_normal, sigma_c_Pa=np.inf, tau_c_Pa=np.inf)
+    k = stiffnesses(props, radius)
+    mass = 5300 * 4 / 3 * math.pi * radius**3
+    inertia = 0.4 * mass * radius**2
+    exact_dt = 2 / chain_omega_max(n_bonds, length_m, *k, mass, inertia)
+    free = np.arange(n_bonds + 1) > 0
+    bonds = [(i, i + 1) for i in range(n_bonds)]
+    bound_dt = bond_critical_dt(np.full(n_bonds + 1, mass), np.full(n_bonds + 1, inertia), bonds,
+                                *k, np.full(n_bonds, length_m), free=free)
+    assert bound_dt <= exact_dt
+    for factor in (0.97, 1.03):
+        scene = Scene(name="chain", gravity_m_s2=(0.0, 0.0, 0.0),
+                      barrier=Barrier(barrier_type="chain", single_wire=props,
+                                      net_params=(("node_count", n_bonds + 1), ("spacing_m", length_m))),
+                      run=RunControl(end_time_s=1.0, dt_s=factor * exact_dt, force_dt=True,
+                                     watchdog_interval_steps=0))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")          # the forced step above the bound
+            built = build(scene)
+        tip = O.bodies[int(built.placed.body_ids[-1])].state
+        tip.vel, tip.angVel = (1e-6, 1e-6, 1e-6), (1e-4, 1e-4, 1e-4)
+        kick_J = 0.5 * mass * tip.vel.squaredNorm() + 0.5 * inertia * tip.angVel.squaredNorm()
+        # leap-frog's invariant is the kick's energy; the kinetic energy stays within
+        # 1 / (1 - (omega dt / 2)^2) of it, so no node outruns this while stable
+        bounded_m_s = math.sqrt(2 * kick_J / (mass * (1 - 0.97**2)))
+        O.run(3000, True)
+        speed = max(O.bodies[int(i)].state.vel.norm() for i in built.placed.body_ids)
+        assert (speed <= bounded_m_s) == (factor < 1), (factor, speed, bounded_m_s)
 
 
 def test_hanging_net_does_not_drift_once_at_rest():
