@@ -95,6 +95,34 @@ def test_strike_on_a_node_gives_the_hertz_peak_force():
     assert abs(peak / f_peak - 1) < 0.05
 
 
+def test_a_grain_sliding_on_a_node_feels_coulomb_friction():
+    """Nodes are frictional to debris (SPEC: mu = 0.7), bonds are not: a grain pressed onto a
+    fixed node and then dragged across it slides with |F_s| = mu |F_n| (Mindlin's cap with
+    the pair's smaller friction coefficient), whatever the bonds' shear limit."""
+    from yade import O
+    node = NodeMaterial()
+    barrier = Barrier(barrier_type="chain", node=node,
+                      net_params=(("node_count", 2), ("spacing_m", 0.02), ("x0_m", 3.0),
+                                  ("y0_m", 0.5), ("anchor_edges", ("left", "right"))))
+    scene = Scene(name="slide", gravity_m_s2=(0.0, 0.0, 0.0), barrier=barrier,
+                  debris=Debris(spheres=(LooseSphere((3.0 - R - node.radius_m - 1e-5, 0.5, 0.0), R),),
+                                max_impact_speed_m_s=1.0),
+                  run=RunControl(end_time_s=1.0))
+    built = build(scene)
+    grain = O.bodies[int(built.debris.ids[0])].state
+    grain.blockedDOFs = "xyzXYZ"
+    grain.vel = (1e-2, 0.0, 0.0)                  # press 1e-4 m into the node
+    O.run(int(round(1.1e-4 / (1e-2 * O.dt))), True)
+    grain.vel = (0.0, 1e-2, 0.0)                  # then drag it across
+    O.run(2000, True)
+    contact = [i for i in O.bodies[int(built.placed.body_ids[0])].intrs()
+               if i.isReal and type(i.phys).__name__ == "MindlinPhys"][0]
+    f_n, f_s = contact.phys.normalForce.norm(), contact.phys.shearForce.norm()
+    assert f_n > 0
+    mu = min(DEBRIS.friction_coefficient, node.friction_coefficient)
+    assert abs(f_s / (mu * f_n) - 1) < 1e-6
+
+
 def test_grains_leave_through_open_faces_only_and_mass_is_accounted():
     from yade import O
     spheres = [LooseSphere((8.8, 0.5, 0.6), R, (5.0, 0.0, 0.0)),      # out through F3
