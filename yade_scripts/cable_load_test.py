@@ -1,5 +1,5 @@
 """Group III static load test (sim.cable_test): `yade -n -x yade_scripts/cable_load_test.py`,
-or all three cables: `yade-batch yade_scripts/cable_load_test.table yade_scripts/cable_load_test.py`.
+or all three cables: `/usr/bin/python3 -m studies.runner run yade_scripts/cable_load_test.table -j 2`.
 Columns: any of sim.cable_test.DEFAULTS; `preset` = paper | quick | test."""
 from sim import cable_test
 from sim.build import build, default_reporters
