@@ -1,5 +1,5 @@
-"""Dry debris flow hitting a barrier (sim.debris_impact):
-`yade -n -x yade_scripts/debris_impact.py`, or Group I (four slopes):
+"""Debris flow, dry or a mixture, hitting a barrier (sim.debris_impact):
+`/usr/bin/python3 yade_scripts/debris_impact.py` (no port; `yade -n -x` works too), or Group I (four slopes):
 `/usr/bin/python3 -m studies.runner run yade_scripts/debris_impact.table -j 2`.
 Columns: any of sim.debris_impact.DEFAULTS; `preset` = paper | quick | study | reference | test.
 `checkpoint_interval_s` > 0 saves the run that often; `resume` = True continues a stopped run
