@@ -88,3 +88,36 @@ def test_killed_solver_stops_the_run_within_seconds(tmp_path):
         assert "series" in f or f.attrs["scene"]
     from sim.checkpoint import paths
     assert all(os.path.exists(p) for p in paths(scene, "postmortem"))   # the DEM state it stopped in
+
+
+def test_paper_preset_is_the_table_1_mixture():
+    """Issue 12: the paper preset is the paper's Table 1 case, a mixture (its dry twin by
+    `fluid 'dry'`); no preset fixes a coupling interval, so each takes the automatic one."""
+    p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["paper"], "preset": "paper"}
+    scene = debris_impact.scene_from_params(p)
+    ch = scene.channel
+    assert scene.fluid is not None and scene.coupling.drag == "koch_hill"
+    assert (ch.length_m, ch.width_m, ch.block_length_m, ch.block_height_m, ch.barrier_x_m) == \
+        (9.0, 1.2, 1.2, 1.05, 6.0)
+    assert scene.debris.packing.solid_fraction == 0.4983 and ch.slope_deg == 35.0
+    for name, preset in debris_impact.PRESETS.items():
+        assert "coupling_interval_steps" not in preset, name
+    assert debris_impact.DEFAULTS["coupling_interval_steps"] == 0
+
+
+def test_automatic_interval_builds_without_a_warning(tmp_path):
+    """The automatic interval is the longest whole number of steps within tau_p, so the
+    scene's own interval check has nothing to warn about; one step more would exceed tau_p."""
+    import warnings
+    from sim.coupled import shortest_relaxation_time_s
+    scene = mixture_scene(tmp_path, end_time_s=0.1)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        built = build(scene)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(debris_impact.__file__)))
+    ours = [w for w in caught if os.path.abspath(w.filename).startswith(root)]
+    assert not ours, [str(w.message) for w in ours]
+    tau = shortest_relaxation_time_s(scene, built)
+    steps = built.coupling_interval_steps
+    assert steps * built.dt_s <= tau < (steps + 1) * built.dt_s
+    built.coupling.stop()
