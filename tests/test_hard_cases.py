@@ -34,44 +34,57 @@ def finite_series(path):
                 assert np.all(np.isfinite(f["series"][group][name][:])), f"{group}/{name}"
 
 
-def test_elastic_bounces_with_e_1_keep_their_energy():
+@pytest.mark.parametrize("sideways_m_s,dt_safety", [(0.0, 0.5), (0.5, 0.3)])
+def test_elastic_bounces_with_e_1_keep_their_energy(sideways_m_s, dt_safety):
     """A sphere bouncing on the bed with e = 1 and no damping anywhere (Mindlin's viscous
-    term is zero at e = 1, Newton's damping off): kinetic + potential energy after 10
-    bounces within 0.5 % of the start, at dt_safety = 0.2. The leap-frog integrator is
-    symplectic: its energy error oscillates with the step (relative O((omega dt)^2) during a
-    contact) instead of accumulating. Measured: -0.11 % at 0.2, -0.06 % at 0.1; at the default
-    0.5 a bounce GAINS 0.6 % (+5.7 % after 10), so near-elastic scenes need the smaller
-    safety factor (README)."""
+    terms are zero at e = 1, Newton's damping off). Straight down at the default dt_safety
+    0.5: kinetic + potential energy after 10 bounces within 0.5 % of the start. Oblique (0.5
+    m/s sideways: each impact slides, sticks and spins the sphere) at 0.3, the factor the
+    README gives near-elastic scenes: friction can only take energy away, so it never rises
+    above the start by more than those 0.5 %. The leap-frog integrator is symplectic: its
+    energy error oscillates with the step (relative O((omega dt)^2) in a contact) instead of
+    accumulating while every mode of the contact, the tangential one with rotation too, is
+    resolved; the stick-slip switches are not smooth, so oblique impacts need the smaller
+    factor. Measured (README): straight +0.05 % at 0.5; oblique at most +0.08 % at 0.3, but
+    +2.8 % after 10 at 0.5 and +6.8 % at 0.8; on the normal mode's bound (1.7x the step) an
+    oblique bounce at 0.3 is the 0.5 case."""
     from yade import O
     r = 0.04
     ch = Channel(slope_deg=0.0)
     elastic = ContactMaterial(restitution=1.0)
     wall = ContactMaterial(young_Pa=700e9, restitution=1.0)
-    scene = Scene.in_channel(ch, debris=Debris(spheres=(LooseSphere((1.0, 0.5, 0.6), r),),
+    scene = Scene.in_channel(ch, debris=Debris(spheres=(LooseSphere((1.0, 0.5, 0.6), r, (sideways_m_s, 0.0, 0.0)),),
                                               material=elastic, max_impact_speed_m_s=4.0),
                              walls=Walls(faces=("bed",), material=wall),
-                             run=RunControl(end_time_s=10.0, watchdog_interval_steps=0, dt_safety=0.2))
+                             run=RunControl(end_time_s=10.0, watchdog_interval_steps=0, dt_safety=dt_safety))
     built = build(scene)
     body = O.bodies[int(built.debris.ids[0])]
     g = 9.81
 
     def energy():
-        return 0.5 * body.state.mass * body.state.vel.squaredNorm() + body.state.mass * g * (body.state.pos[1] - r)
+        st = body.state
+        return (0.5 * st.mass * st.vel.squaredNorm() + 0.5 * st.inertia[0] * st.angVel.squaredNorm()
+                + st.mass * g * (st.pos[1] - r))
 
     e0 = energy()
-    bounces, was_falling = 0, True
-    for _ in range(1000000):                # a bounce: the vertical velocity turns upward
+    after = []                              # the energy as each bounce leaves the bed
+    was_falling = True
+    while len(after) < 10 and O.time < 10.0:
+        if body.state.pos[1] > 1.25 * r:    # in flight: 100 steps fall less than r / 4
+            O.run(100, True)
+            continue
         O.step()
         rising = body.state.vel[1] > 0
-        if was_falling and rising:
-            bounces += 1
-            if bounces == 10:
-                break
+        if was_falling and rising:          # a bounce: the vertical velocity turns upward
+            while body.state.pos[1] < r:    # out of the contact: no elastic energy stored
+                O.step()
+            after.append(energy() / e0 - 1)
         was_falling = not rising
-    assert bounces == 10 and math.isfinite(body.state.pos[1])
-    while body.state.pos[1] < r:            # out of the contact: no elastic energy stored
-        O.step()
-    assert abs(energy() / e0 - 1) < 5e-3
+    assert len(after) == 10 and math.isfinite(body.state.pos[1])
+    if sideways_m_s == 0:
+        assert abs(after[-1]) < 5e-3
+    else:
+        assert max(after) < 5e-3
 
 
 def resting_sphere_on_the_bed(max_impact_speed_m_s, dt_safety=0.5):
