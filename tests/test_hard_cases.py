@@ -400,7 +400,7 @@ def test_grains_leaving_every_open_face_and_the_fluid_mesh_stay_accounted(tmp_pa
     """The coupled test-preset scene (fluid 'mixture') plus three loose grains: one thrown
     out through F3 (x = L), one up through F4 (y = H), one starting above F4. The fluid mesh
     is the channel's box, so each is outside it and still in the DEM until the removal check
-    (every 400 steps here: 4 coupling intervals). At every exchange a grain whose centre is
+    (every 2000 steps here, about 20 ms: reports every 5 ms see them outside). At every exchange a grain whose centre is
     outside the mesh gets exactly zero drag and buoyancy (and zero held force), is counted
     in n_outside, and every exchanged field stays finite; the three leave as passed mass
     (F3: 1, F4: 2) and retained + in flight + passed = the initial mass at every report, to
@@ -419,7 +419,7 @@ def test_grains_leaving_every_open_face_and_the_fluid_mesh_stay_accounted(tmp_pa
              LooseSphere((1.8, ch.height_m - 0.05, 0.16), r, (0.0, 5.0, 0.0)),    # out at F4
              LooseSphere((2.0, ch.height_m + 0.05, 0.16), r, (0.0, 1.0, 0.0)))    # above F4
     scene = dataclasses.replace(scene, debris=dataclasses.replace(scene.debris, spheres=loose,
-                                                                  removal_interval_steps=400))
+                                                                  removal_interval_steps=2000))
     built = build(scene)
     c = built.coupling
     assert c.mesh.size_m == (ch.length_m, ch.height_m, ch.width_m)
