@@ -31,6 +31,8 @@ FLUID_DOMAINS = Registry("fluid domain")
 # packed block's own reachable density (sim.packing.estimated_max_solid_fraction) when higher
 # (0.635 for the paper's block, which shortens tau_p by 14 %)
 EPS_P_DENSE = 0.6
+# the longest automatic coupling interval (the presets' fixed one before model-B drag)
+MAX_AUTO_INTERVAL_STEPS = 100
 
 
 def water_box(channel):
@@ -119,10 +121,13 @@ def shortest_relaxation_time_s(scene, built):
 
 def interval_steps_for(scene, built, dt_s):
     """The coupling interval in DEM steps: ``coupling.interval_steps``, or when that is 0 the
-    longest whole number of steps within the shortest tau_p (at least 1)."""
+    longest whole number of steps within the shortest tau_p, between 1 and
+    MAX_AUTO_INTERVAL_STEPS (drag ``none`` has no tau_p: the porosity and buoyancy still
+    follow the grains)."""
     if scene.coupling.interval_steps:
         return scene.coupling.interval_steps
-    return max(1, int(shortest_relaxation_time_s(scene, built) / dt_s))
+    steps = shortest_relaxation_time_s(scene, built) / dt_s
+    return max(1, int(min(steps, MAX_AUTO_INTERVAL_STEPS)))
 
 
 def check_interval(scene, built, dt_s):

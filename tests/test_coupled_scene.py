@@ -106,18 +106,29 @@ def test_paper_preset_is_the_table_1_mixture():
 
 
 def test_automatic_interval_builds_without_a_warning(tmp_path):
-    """The automatic interval is the longest whole number of steps within tau_p, so the
-    scene's own interval check has nothing to warn about; one step more would exceed tau_p."""
+    """The automatic interval is the longest whole number of steps within tau_p: the scene
+    builds without a warning of its own, and the interval check warns at one step more."""
+    import types
     import warnings
-    from sim.coupled import shortest_relaxation_time_s
+    from sim.coupled import check_interval
     scene = mixture_scene(tmp_path, end_time_s=0.1)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(debris_impact.__file__)))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         built = build(scene)
-    root = os.path.dirname(os.path.dirname(os.path.abspath(debris_impact.__file__)))
     ours = [w for w in caught if os.path.abspath(w.filename).startswith(root)]
     assert not ours, [str(w.message) for w in ours]
-    tau = shortest_relaxation_time_s(scene, built)
-    steps = built.coupling_interval_steps
-    assert steps * built.dt_s <= tau < (steps + 1) * built.dt_s
+    built.coupling.stop()
+    longer = types.SimpleNamespace(debris_radii_m=built.debris_radii_m, placed=built.placed,
+                                   coupling_interval_steps=built.coupling_interval_steps + 1)
+    with pytest.warns(UserWarning, match="relaxation time"):
+        check_interval(scene, longer, built.dt_s)
+
+
+def test_automatic_interval_without_drag_is_capped(tmp_path):
+    """Drag none has no relaxation time (tau_p = inf): the mixture still builds, exchanging
+    every MAX_AUTO_INTERVAL_STEPS for the porosity and buoyancy."""
+    from sim.coupled import MAX_AUTO_INTERVAL_STEPS
+    built = build(mixture_scene(tmp_path, end_time_s=0.1, drag_law="none"))
+    assert built.coupling_interval_steps == MAX_AUTO_INTERVAL_STEPS
     built.coupling.stop()
