@@ -288,6 +288,11 @@ def settle_barrier(scene, built):
     import __main__
     from .run import cpu_s
     placed, barrier = built.placed, scene.barrier
+    if scene.walls is not None and "bottom" not in placed.net.anchor_edges:
+        # the bed is not there yet: a net free at its foot would sag through it
+        raise ParameterError(f"barrier.settle_unbalanced_ratio={barrier.settle_unbalanced_ratio!r}: "
+                             f"the net settles before the bed exists, so it needs its bottom edge "
+                             f"anchored (anchor_edges {placed.net.anchor_edges!r}); set it to 0")
     free = [int(i) for i in placed.body_ids[~placed.net.anchored]]
     true = [(O.bodies[i].state.mass, Vector3(O.bodies[i].state.inertia)) for i in free]
     cpu0 = cpu_s()

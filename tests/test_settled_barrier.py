@@ -149,3 +149,13 @@ def test_a_relaxation_run_does_not_settle_first():
         Scene(barrier=Barrier(settle_unbalanced_ratio=1e-4), run=RunControl(relaxation="mass_scaled"))
     with pytest.raises(ParameterError, match="settle_unbalanced_ratio"):
         Barrier(settle_unbalanced_ratio=-1e-4)
+
+
+def test_a_net_free_at_its_foot_is_not_settled_above_a_bed(tmp_path):
+    """The net settles before the bed exists: one anchored only at its sides would sag through
+    it, so a channel scene refuses to settle it and says which setting to change."""
+    scene = preset_scene(tmp_path)
+    sides_only = dataclasses.replace(scene.barrier, net_params=scene.barrier.net_params
+                                     + (("anchor_edges", ("left", "right")),))
+    with pytest.raises(ParameterError, match="bottom edge anchored"):
+        build(dataclasses.replace(scene, barrier=sides_only))
