@@ -6,8 +6,8 @@
     with LocalSlurm(folder=d) as env:                # munged, slurmctld, slurmd (root only)
         ... env is os.environ with SLURM_CONF set: sbatch, squeue, sinfo find this cluster
 
-Their ports are the cluster's: Dask's on 127.0.0.1 only, Slurm's two on all interfaces (as
-slurmctld and slurmd always bind).
+Their ports are the cluster's, all on 127.0.0.1 (Slurm's by CommunicationParameters
+NoCtldInAddrAny and NoInAddrAny: by default slurmctld and slurmd bind every interface).
 """
 import json
 import os
@@ -127,7 +127,8 @@ class LocalSlurm:
         conf = os.path.join(d, "slurm.conf")
         with open(conf, "w") as f:
             f.write(f"""ClusterName=debrisflow
-SlurmctldHost=localhost
+SlurmctldHost=localhost(127.0.0.1)
+CommunicationParameters=NoCtldInAddrAny,NoInAddrAny
 SlurmctldPort={_free_port()}
 SlurmdPort={_free_port()}
 AuthType=auth/munge
@@ -147,7 +148,7 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 MpiDefault=none
 ReturnToService=2
-NodeName=localhost CPUs={os.cpu_count()} State=UNKNOWN
+NodeName=localhost NodeAddr=127.0.0.1 CPUs={os.cpu_count()} State=UNKNOWN
 PartitionName=local Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 """)
         self.env = dict(os.environ, SLURM_CONF=conf)

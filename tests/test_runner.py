@@ -195,7 +195,12 @@ def slurm(tmp_path):
 
 
 def test_slurm_runs_the_smoke_table_for_real(slurm, tmp_path):
+    """The one-host Slurm's daemons listen on loopback only (CommunicationParameters
+    NoCtldInAddrAny, NoInAddrAny), and the array job and its summary job complete."""
     pytest.importorskip("yade")
+    from studies.ports import snapshot
+    daemons = [(a, p, cmd) for a, p, _, cmd in snapshot() if "slurm" in cmd]
+    assert daemons and all(a == "127.0.0.1" for a, _, _ in daemons), daemons
     out = tmp_path / "out"
     proc = _runner("run", TABLE, "-e", "slurm", "--wait", "--out", str(out), "--progress-s", "5",
                    env=dict(slurm, DEBRISFLOW_MAX_STEPS="300"))
