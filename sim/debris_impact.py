@@ -12,10 +12,8 @@ its mixture twin share the packing (same parameters and seed: the same cache ent
 onto it (``Barrier.settle_unbalanced_ratio``); 0 releases it onto an unstressed net, which
 then sags and rings under its own weight as the debris comes.
 
-Presets (their numerics measured on the accuracy-cost study's scene, studies/accuracy_cost/
-reference/summary.md: CPU time against the finest settings' 1,135 s, and the error of the
-50 ms peak / stationary force / retained mass against the finest run, where the flow's own
-scatter is 11-17 % / 7-16 % / 0.9 %)
+Presets (the cost and error of their numerics are measured on the accuracy-cost study's
+scene: studies/accuracy_cost, the README's "Accuracy and cost")
 - ``paper``: the paper's Table 1 case, a mixture: Table 1 geometry and grain sizes (6,748
   grains at phi 0.4983, their pores filled with water), 7.5 s, at the quick numerics
   (automatic step x 0.5, 0.15 m cells, the automatic coupling interval). The paper's own
@@ -24,13 +22,11 @@ scatter is 11-17 % / 7-16 % / 0.9 %)
   the same contact physics), simulated time scaled by sqrt(1/2) (Froude similarity: the
   flow's velocities scale with sqrt(g L), times with sqrt(L / g)); the net's spacing and
   wires are kept, so its stiffness relative to the debris load is 4x the paper's per unit
-  area of impact: deflections are smaller than at full scale. Numerics: 46 s, 25x faster
-  than the finest; 10 % / 3 % / 0.5 %.
+  area of impact: deflections are smaller than at full scale.
 - ``study``: the ``quick`` geometry for 3 s (at 35 deg the impact force is stationary from
   about 2 s) with the grain-grain and grain-wall Young's moduli scaled by 0.1, which lifts
-  their Hertz step limit above the barrier's (the step is then set by the net): the
-  parametric studies' default, a few minutes a run. Numerics: 26 s, 43x faster than the
-  finest; 14 % / 3 % / 1.0 %.
+  their contact step limit (x 0.1^-0.4) to about the barrier's: the parametric studies'
+  default, a few minutes a run.
 - ``design``: the paper's geometry (Table 1) at the ``study`` fidelity for 4.5 s (the
   study preset's 3 s in Froude time at twice the length is 4.24 s, rounded up): full-scale
   barrier design runs.

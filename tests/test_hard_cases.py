@@ -45,9 +45,7 @@ def test_elastic_bounces_with_e_1_keep_their_energy(sideways_m_s, dt_safety):
     energy error oscillates with the step (relative O((omega dt)^2) in a contact) instead of
     accumulating while every mode of the contact, the tangential one with rotation too, is
     resolved; the stick-slip switches are not smooth, so oblique impacts need the smaller
-    factor. Measured (README): straight +0.05 % at 0.5; oblique at most +0.08 % at 0.3, but
-    +2.8 % after 10 at 0.5 and +6.8 % at 0.8; on the normal mode's bound (1.7x the step) an
-    oblique bounce at 0.3 is the 0.5 case."""
+    factor (the README gives the measured drifts)."""
     from yade import O
     r = 0.04
     ch = Channel(slope_deg=0.0)
