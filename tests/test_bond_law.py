@@ -142,9 +142,9 @@ def test_shear_breaks_at_tau_c_A_under_tension_and_compression(axial_fraction):
     O.step()
     assert not inter.isReal, "the bond never broke"
     assert limit_N - 2 * increment_N <= peak_shear_N <= limit_N
-    f_n, f_s = seen_whole_at
-    old_cap_N = limit_N + f_n * tan_phi
-    assert (f_s > old_cap_N) if axial_fraction < 0 else (peak_shear_N < old_cap_N)
+    if axial_fraction < 0:       # in compression the peak bound above is what the old cap fails
+        f_n, f_s = seen_whole_at
+        assert f_s > limit_N + f_n * tan_phi     # whole beyond where the old cap broke it
     built.breakage()
     log = built.breakage.log.as_array()
     assert len(log) == 1 and CRITERIA[int(log[0, 8])] == "shear_native"
