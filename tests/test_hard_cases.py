@@ -477,7 +477,7 @@ def settling_scene(tmp_path, interval_steps=1, force=False):
                                           max_impact_speed_m_s=SETTLE_MAX_SLIP_M_S),
                             walls=Walls(), fluid=spec,
                             coupling=Coupling(interval_steps=interval_steps, domain="tank",
-                                              force_interval=force),
+                                              porosity="centre", force_interval=force),
                             outputs=Outputs(h5_path=str(tmp_path / f"settle{interval_steps}.h5")),
                             run=RunControl(end_time_s=1.0))
 
