@@ -16,10 +16,11 @@ from . import runs as R
 
 
 def complete(path):
+    """Whether the run wrote its end mark; a file being flushed as it is read counts as not."""
     try:
         with h5py.File(path, "r") as f:
             return "wall_time_s" in f.attrs
-    except OSError:
+    except (OSError, RuntimeError):
         return False
 
 

@@ -42,11 +42,12 @@ def h5_of(folder):
 
 
 def last_report_s(path):
-    """The last flushed report time, or -1 while the file is not yet readable."""
+    """The last flushed report time, or -1 while the file is not yet readable (a read that
+    meets a flush half-written sees a torn file: h5py raises OSError or RuntimeError)."""
     try:
         with h5py.File(path, "r", locking=False) as f:
             return float(f["series/debris/time_s"][-1, 0]) if "series/debris/time_s" in f else -1.0
-    except (OSError, KeyError, IndexError):
+    except (OSError, RuntimeError, KeyError, IndexError):
         return -1.0
 
 
