@@ -73,7 +73,7 @@ def publish(name, study_wall_s=None, table_name="params.table", jobs=1):
              + f", beside other work on the machine), summarised by `{summariser}`.",
              f"{n} runs: {wall / 60:.1f} min of wall time and {cpu / 60:.1f} min of CPU summed over the runs"
              + (f"; the study took {study_wall_s / 60:.1f} min." if study_wall_s else "."),
-             "With `yade-batch -j 2` on an idle 2-core machine expect about half the summed CPU time.",
+             "With two jobs on an idle 2-core machine expect about half the summed CPU time.",
              "", "`summary.md` is the study's summary; the figures are the ones it lists."]
     with open(os.path.join(ref, "README.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

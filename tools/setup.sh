@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One-time, idempotent machine setup (Debian 12, root). Each step is skipped when done.
-#   - Debian packages: YADE, OpenFOAM, and YADE's Python (numpy, h5py, matplotlib, pytest);
+#   - Debian packages: YADE, OpenFOAM, and YADE's Python (numpy, h5py, matplotlib, pytest and
+#     pytest-xdist, which runs the suite's files on both cores);
 #     Dask (python3-distributed) and Slurm (slurm-wlm) for studies.runner's executors and their tests
 #   - a .pth file so /usr/bin/python3 (hence yade, yade-batch) imports this checkout
 #   - OpenFOAM v1912 headers + wmake from `apt-get source openfoam`, then the project's solver
@@ -8,6 +9,7 @@ set -euo pipefail
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 CACHE="${DEBRISFLOW_CACHE:-/var/cache/debrisflow}"
 PKGS=(yade openfoam python3-numpy python3-h5py python3-matplotlib python3-pytest
+      python3-pytest-xdist
       python3-scipy dpkg-dev flex bison make g++ libopenmpi-dev openmpi-bin zlib1g-dev
       python3-distributed slurm-wlm)
 export DEBIAN_FRONTEND=noninteractive
