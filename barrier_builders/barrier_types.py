@@ -4,6 +4,9 @@
     build_barrier("I", height_m=1.48)          # the uniform barrier of Groups I-II
     build_barrier("group_III", width_m=..., height_m=...)   # Fig. 10 net, 6 cables 1 m apart
     build_barrier("diamond", cable_count=2)
+    barrier_net(scene.barrier)                 # the net a scene's Barrier description names
+
+The types fill ``base.families.BARRIER_TYPES``.
 
 Run ``/usr/bin/python3 -m barrier_builders.barrier_types`` for the count report.
 """
@@ -11,7 +14,8 @@ import inspect
 import sys
 from dataclasses import dataclass, field
 
-from sim.validate import ParameterError, check_int, positive
+from base.families import BARRIER_TYPES
+from base.validate import ParameterError, check_int, positive
 
 from .lattices import chain_net, diamond_net, hexagonal_net, rectangular_net
 from .reinforce import evenly_spaced_elevations_m, with_cables
@@ -37,8 +41,22 @@ class BarrierType:
     cable_spacing_m: float = None
     required: tuple = ()
 
+    def parameters(self):
+        """The keyword arguments ``build_barrier`` accepts for this type."""
+        net_params = [p for p in inspect.signature(self.net_builder).parameters if p not in self.fixed]
+        return tuple(net_params) + CABLE_PARAMS
 
-BARRIER_TYPES = {
+    def check_parameters(self, params):
+        """Raise ParameterError unless ``params`` (a mapping) are all arguments of this type."""
+        allowed = self.parameters()
+        for key in params:
+            if key not in allowed:
+                raise ParameterError(f"{key}={params[key]!r}: not a parameter of barrier "
+                                     f"{self.description!r}; valid choices are {sorted(allowed)}")
+
+
+CABLE_PARAMS = ("cable_count", "cable_spacing_m", "cable_elevations_m")
+_TYPES = {
     "I": BarrierType("paper's Barrier I: hexagonal net, all bonds single wires",
                      hexagonal_net, fixed={"double_twists": False}),
     "II": BarrierType("paper's Barrier II: hexagonal net, vertical twists as double twists",
@@ -57,23 +75,8 @@ BARRIER_TYPES = {
                              defaults={"anchor_edges": ("left", "right")}, cable_count=6,
                              cable_spacing_m=1.0, required=("width_m", "height_m")),
 }
-CABLE_PARAMS = ("cable_count", "cable_spacing_m", "cable_elevations_m")
-
-
-def barrier_parameters(name):
-    """The keyword arguments ``build_barrier(name, ...)`` accepts."""
-    bt = _barrier_type(name)
-    net_params = [p for p in inspect.signature(bt.net_builder).parameters if p not in bt.fixed]
-    return tuple(net_params) + CABLE_PARAMS
-
-
-def check_barrier_parameters(name, params):
-    """Raise ParameterError unless ``params`` (a mapping) are all arguments of barrier ``name``."""
-    allowed = barrier_parameters(name)
-    for key in params:
-        if key not in allowed:
-            raise ParameterError(f"{key}={params[key]!r}: not a parameter of barrier {name!r}; "
-                                 f"valid choices are {sorted(allowed)}")
+for _name, _type in _TYPES.items():
+    BARRIER_TYPES.register(_name, _type)
 
 
 def build_barrier(name, **params):
@@ -81,8 +84,8 @@ def build_barrier(name, **params):
     overriding the type's defaults. Cables: ``cable_count`` equally spaced (with an optional
     ``cable_spacing_m``), or explicit ``cable_elevations_m`` (replacing the type's own
     cables); ``cable_count=0`` for none."""
-    bt = _barrier_type(name)
-    check_barrier_parameters(name, params)
+    bt = BARRIER_TYPES.get(name)
+    bt.check_parameters(params)
     for key in bt.required:
         if key not in params:
             raise ParameterError(f"{key}: barrier {name!r} needs it (the paper does not give "
@@ -103,11 +106,12 @@ def build_barrier(name, **params):
     return net
 
 
-def _barrier_type(name):
-    if name not in BARRIER_TYPES:
-        raise ParameterError(f"name={name!r}: unknown barrier type; valid choices are "
-                             f"{list(BARRIER_TYPES)}")
-    return BARRIER_TYPES[name]
+def barrier_net(barrier):
+    """The NetData of a scene's ``base.scene.Barrier``: its type and net parameters, with
+    nodes of its node material's radius unless the parameters say otherwise."""
+    params = dict(barrier.net_params)
+    params.setdefault("node_radius_m", barrier.node.radius_m)
+    return build_barrier(barrier.barrier_type, **params)
 
 
 def report_counts(file=sys.stdout):

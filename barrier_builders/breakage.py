@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.validate import check_int, check_range
+from base.validate import check_int, check_range
 
 from . import parallel_bond as pb
 

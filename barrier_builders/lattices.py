@@ -37,7 +37,7 @@ and height 2 d1). All their bonds are single wires.
 """
 import numpy as np
 
-from sim.validate import ParameterError, check_choice, check_range, positive
+from base.validate import ParameterError, check_choice, check_range, positive
 
 from .net import EDGE_BITS, NO_CABLE, NetData, component_index
 from .reinforce import check_anchor_edges, with_anchors
@@ -100,7 +100,7 @@ def chain_net(node_count=2, spacing_m=DEFAULT_D1_M, node_radius_m=DEFAULT_NODE_R
     """A straight chain of ``node_count`` nodes along z, ``spacing_m`` apart, bonded in
     sequence by single wires: the one-bond and cantilever tests' specimen. Its "left" edge is
     the first node, "right" the last; it is one level, so "bottom" and "top" are all nodes."""
-    from sim.validate import check_int
+    from base.validate import check_int
     check_int("node_count", node_count, lo=2)
     positive("node_radius_m", node_radius_m)
     _check_with_reason("spacing_m", spacing_m, 2.0 * node_radius_m, "more than a node's "

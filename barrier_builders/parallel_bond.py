@@ -9,45 +9,11 @@ stiffnesses per unit area (N/m^3, the SPEC's reading of the paper's "N/m"). It b
 with F_n < 0 in tension (YADE's sign: CohFrictPhys pushes the bodies apart for F_n > 0).
 
 The bond is carried by YADE's CohFrictPhys; this module holds only the numbers, so it is
-tested without YADE. ``sim.bonds`` puts them on the interactions.
+tested without YADE; the properties are ``base.materials.BondProperties``.
 """
 import math
-from dataclasses import dataclass
 
 import numpy as np
-
-from sim.validate import check_range, positive
-
-@dataclass(frozen=True)
-class BondProperties:
-    """Stiffness and strength of one barrier component (single wire, double twist, cable).
-
-    Give the stiffness either per unit area (``k_n_per_area_N_m3``, the paper's Table 1/3
-    values) or as a bond's total axial stiffness (``k_n_total_N_m`` = k_n A); the shear
-    stiffness is ``shear_to_normal`` times the normal one (1 in the paper). Strengths are
-    stresses in Pa; ``math.inf`` makes the component unbreakable, so no check is run for it."""
-    k_n_per_area_N_m3: float = 2e8
-    k_n_total_N_m: float = 0.0
-    shear_to_normal: float = 1.0
-    sigma_c_Pa: float = 1e8
-    tau_c_Pa: float = 1e8
-    radius_multiplier: float = 1.0
-
-    def __post_init__(self):
-        if self.k_n_total_N_m:
-            positive("k_n_total_N_m", self.k_n_total_N_m)
-        else:
-            positive("k_n_per_area_N_m3", self.k_n_per_area_N_m3)
-        positive("shear_to_normal", self.shear_to_normal)
-        check_range("sigma_c_Pa", self.sigma_c_Pa, lo=0.0, lo_open=True, allow_inf=True)
-        check_range("tau_c_Pa", self.tau_c_Pa, lo=0.0, lo_open=True, allow_inf=True)
-        check_range("radius_multiplier", self.radius_multiplier, lo=0.0, hi=1.0, lo_open=True)
-
-    def scaled(self, factor):
-        """The same component with stiffness and strength times ``factor`` (double twist = 2x)."""
-        return BondProperties(self.k_n_per_area_N_m3 * factor, self.k_n_total_N_m * factor,
-                              self.shear_to_normal, self.sigma_c_Pa * factor,
-                              self.tau_c_Pa * factor, self.radius_multiplier)
 
 
 def section(radius_m):

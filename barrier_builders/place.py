@@ -11,13 +11,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.validate import ParameterError, check_choice
+from base.families import BOND_LAWS
+from base.validate import ParameterError, check_choice
 
 from . import parallel_bond as pb
 from .net import COMPONENTS, NetData, component_index
 
 NODE_GROUP_MASK = 2  # bit shared by all barrier nodes; the collider skips pairs that share it
-BOND_LAWS = ("parallel_bond", "wire")
 _NO_LIMIT_N = 1e30   # adhesion for components without a strength: never reached
 
 

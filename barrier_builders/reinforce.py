@@ -3,7 +3,7 @@ import dataclasses
 
 import numpy as np
 
-from sim.validate import ParameterError, check_int, check_range, positive
+from base.validate import ParameterError, check_int, check_range, positive
 
 from .net import EDGE_BITS, EDGES, NO_CABLE, component_index
 

@@ -9,9 +9,9 @@ import math
 import pathlib
 import time
 
-from barrier_builders.parallel_bond import BondProperties
+from base.materials import BondProperties
+from base.scene import Barrier, RunControl, Scene
 from sim.build import build
-from sim.scene import Barrier, RunControl, Scene
 
 STEPS = 3000
 

@@ -28,9 +28,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fluid import FluidClient, FluidSpec, solver_built, solver_path, write_channel_case  # noqa: E402
+from base.fluid import FluidSpec  # noqa: E402
+from base.geometry import Channel  # noqa: E402
+from fluid import FluidClient, solver_built, solver_path, write_channel_case  # noqa: E402
 from fluid.foam import run_foam  # noqa: E402
-from sim.geometry import Channel  # noqa: E402
 
 
 def exec_times(log):

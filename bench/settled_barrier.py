@@ -25,8 +25,8 @@ def point(preset, settle):
     from yade import O
     from sim import debris_impact
     from sim.build import build
-    from sim.run import cpu_s
-    from sim.scene import Scene
+    from sim.clock import cpu_s
+    from base.scene import Scene
     p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS[preset], "preset": preset}
     full = debris_impact.scene_from_params(p)
     barrier = full.barrier if settle else dataclasses.replace(full.barrier, settle_unbalanced_ratio=0.0)

@@ -9,12 +9,8 @@ the reaction of F_b is not sent to the fluid. That is exact for archimedes (the 
 """
 import numpy as np
 
-from sim.validate import ParameterError
-
-from .registry import Registry
-
-BUOYANCY_MODELS = Registry("buoyancy model")
-DEFAULT_BUOYANCY = "archimedes"
+from base.families import BUOYANCY_MODELS
+from base.validate import ParameterError
 
 
 def mixture_density(alpha, rho_water_kg_m3, rho_air_kg_m3):

@@ -28,12 +28,9 @@ import math
 
 import numpy as np
 
-from sim.validate import check_range, positive
-
-from .registry import Registry
-
-DRAG_LAWS = Registry("drag law")
-DEFAULT_DRAG = "koch_hill"
+from base.constants import sphere_volume_m3
+from base.families import DEFAULT_DRAG, DRAG_LAWS
+from base.validate import check_range, positive
 
 
 def reynolds_number(eps_f, rho_f_kg_m3, d_m, slip_m_s, mu_f_Pa_s):
@@ -136,7 +133,7 @@ def particle_drag_coefficient(law, eps_p, slip_m_s, d_m, rho_f_kg_m3, mu_f_Pa_s)
     d = np.asarray(d_m, float)
     re = reynolds_number(1 - e, rho_f_kg_m3, d, slip_m_s, mu_f_Pa_s)
     k = fn(e, re, mu_f_Pa_s, d)
-    return math.pi / 6 * d ** 3 * k, k, re
+    return sphere_volume_m3(d / 2.0) * k, k, re
 
 
 def drag_per_particle(law, eps_p, u_f_m_s, u_p_m_s, d_m, rho_f_kg_m3, mu_f_Pa_s):

@@ -26,12 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.validate import ParameterError, check_range
+from base.families import (BUOYANCY_MODELS, DEFAULT_BUOYANCY, DEFAULT_DRAG, DEFAULT_POROSITY,
+                           DRAG_LAWS, POROSITY_METHODS)
+from base.validate import ParameterError, check_range
 
-from .buoyancy import BUOYANCY_MODELS, DEFAULT_BUOYANCY, mixture_density
-from .drag import DEFAULT_DRAG, DRAG_LAWS, particle_drag_coefficient
-from .porosity import (DEFAULT_N_SAMPLES, DEFAULT_POROSITY, POROSITY_METHODS, fluid_fraction,
-                       particle_volumes_m3)
+from .buoyancy import mixture_density
+from .drag import particle_drag_coefficient
+from .porosity import DEFAULT_N_SAMPLES, fluid_fraction, particle_volumes_m3
 
 
 @dataclass
@@ -83,7 +84,7 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     POROSITY_METHODS.get(porosity)
     buoy_fn = BUOYANCY_MODELS.get(buoyancy)
     if fluid is None:
-        from fluid.spec import FluidSpec
+        from base.fluid import FluidSpec
         fluid = FluidSpec()
     eps_min = fluid.eps_f_min if eps_f_min is None else eps_f_min
     check_range("coupling.eps_f_min", eps_min, 0.0, 1.0, lo_open=True, hi_open=True)

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.validate import ParameterError, check_int, positive
+from base.validate import ParameterError, check_int, positive
 
 
 class MappingError(RuntimeError):

@@ -29,17 +29,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.validate import ParameterError, check_int, check_range
+from base.constants import sphere_volume_m3
+from base.families import DEFAULT_POROSITY, POROSITY_METHODS
+from base.fluid import EPS_F_MIN
+from base.validate import ParameterError, check_int, check_range
 
-from .registry import Registry
-
-POROSITY_METHODS = Registry("porosity method")
-DEFAULT_POROSITY = "divided"
 DEFAULT_N_SAMPLES = 512
 _CHUNK_POINTS = 2_000_000       # sample points processed at once (memory ~ 100 MB)
 
-
 # --------------------------------------------------------------------------- sample points
+
+
 def _r3(n):
     """Roberts' R3 additive recurrence: a low-discrepancy sequence in [0, 1)^3."""
     g = 1.22074408460575947536          # real root of x^4 = x + 1
@@ -204,10 +204,10 @@ class PorosityResult:
 
 
 def particle_volumes_m3(radii_m):
-    return 4.0 / 3.0 * math.pi * np.asarray(radii_m, float) ** 3
+    return sphere_volume_m3(np.asarray(radii_m, float))
 
 
-def fluid_fraction(mesh, positions_m, radii_m, method=DEFAULT_POROSITY, eps_f_min=0.05,
+def fluid_fraction(mesh, positions_m, radii_m, method=DEFAULT_POROSITY, eps_f_min=EPS_F_MIN,
                    n_samples=DEFAULT_N_SAMPLES):
     """eps_f per cell of mesh (a mapping.BoxMesh) for spheres at positions_m (N, 3), radii_m (N,)."""
     meth = POROSITY_METHODS.get(method)

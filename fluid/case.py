@@ -15,7 +15,6 @@ Boundary kinds (SPEC "Frame"):
                 ("inlet_alpha", default 1): p_rgh prghPressure
     empty       the third direction of a 2-D case
 """
-import math
 import re
 import shutil
 from dataclasses import dataclass, field
@@ -23,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.validate import ParameterError, check_choice, check_int, positive
+from base.fluid import FluidSpec
+from base.validate import ParameterError, check_choice, check_int, positive
 
 from .foam import run_foam
-from .spec import FluidSpec
 
 FACES = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
 KINDS = {"wall", "slip", "atmosphere", "outlet", "pressure", "empty"}

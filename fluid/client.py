@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .foam import foam_env, tail
+from .foam import foam_env, solver_path, tail
 
 MAGIC = 0x46495244          # b"DRIF" little endian
 VERSION = 1
@@ -66,7 +66,6 @@ class FluidClient:
 
     def __init__(self, case, solver=None, *, step_timeout_s=30.0, connect_timeout_s=60.0,
                  poll_s=0.1, centre_tol_m=1e-6):
-        from . import solver_path
         self.case = case if hasattr(case, "cell_centres") else None
         self.case_dir = Path(case.path if self.case is not None else case)
         self.solver = Path(solver or solver_path())

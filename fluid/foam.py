@@ -4,6 +4,22 @@ import subprocess
 from pathlib import Path
 
 FOAM_PROJECT_DIR = "/usr/share/openfoam"
+SOLVER_NAME = "debrisInterFoam"
+
+
+def cache_dir():
+    """Where build_solver.sh keeps the OpenFOAM source tree and the binary."""
+    return Path(os.environ.get("DEBRISFLOW_CACHE", "/var/cache/debrisflow"))
+
+
+def solver_path():
+    """Path of the built solver (it may not exist yet: see solver_built())."""
+    return cache_dir() / "bin" / SOLVER_NAME
+
+
+def solver_built():
+    p = solver_path()
+    return p.is_file() and os.access(p, os.X_OK)
 
 
 def foam_env(extra=None):

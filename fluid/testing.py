@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import solver_built, solver_path
+from .foam import solver_built, solver_path
 
 
 def require_solver():

@@ -24,14 +24,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from barrier_builders.barrier_types import barrier_net
 from barrier_builders.breakage import BondBreakage, BondReader
 from barrier_builders.place import NODE_GROUP_MASK, node_material, place_net
+from base.validate import ParameterError
 
 from . import reporters as rep
 from .bulk import BodyTable
+from .clock import cpu_s
+from .contacts import yade_material
 from .output import H5Writer
 from .timestep import bond_critical_dt
-from .validate import ParameterError
 
 
 @dataclass
@@ -67,7 +70,7 @@ class Built:
 
 def _barrier(scene, built):
     b = scene.barrier
-    net = b.build_net()
+    net = barrier_net(b)
     mat = node_material(b.node.young_Pa, b.node.poisson, b.node.density_kg_m3,
                         b.node.friction_coefficient, law=b.bond_law,
                         wire_strain_stress=b.wire_strain_stress, wire_diameter_m=b.wire_diameter_m)
@@ -286,7 +289,6 @@ def settle_barrier(scene, built):
     from yade import (O, Bo1_Sphere_Aabb, ForceResetter, InsertionSortCollider, NewtonIntegrator,
                       PyRunner, Vector3, utils)
     import __main__
-    from .run import cpu_s
     placed, barrier = built.placed, scene.barrier
     if scene.walls is not None and "bottom" not in placed.net.anchor_edges:
         # the bed is not there yet: a net free at its foot would sag through it
@@ -387,9 +389,9 @@ def _restitution_by_pair(scene, built):
 def _debris(scene, built):
     from .debris import DebrisAccounting, add_grains, add_walls
     from yade import O
-    built.material_ids["debris"] = O.materials.append(scene.debris.material.yade_material("debris"))
+    built.material_ids["debris"] = O.materials.append(yade_material(scene.debris.material, "debris"))
     if scene.walls is not None:
-        built.material_ids["wall"] = O.materials.append(scene.walls.material.yade_material("wall"))
+        built.material_ids["wall"] = O.materials.append(yade_material(scene.walls.material, "wall"))
         built.wall_ids = add_walls(scene.channel, scene.walls, built.material_ids["wall"])
     ids, masses = add_grains(scene.debris, built.material_ids["debris"])
     built.debris = DebrisAccounting(scene.channel, ids, masses, BodyTable())
@@ -462,7 +464,6 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
     import __main__
     _check_output_folder(scene)
     O.reset()
-    from .run import cpu_s
     built = Built(scene=scene, started_wall=time.time(), started_cpu_s=cpu_s())
     built.interaction_loop = _interaction_loop(scene)
     bounds = [Bo1_Sphere_Aabb()] + ([Bo1_Wall_Aabb()] if scene.walls is not None else [])

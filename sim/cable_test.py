@@ -11,12 +11,14 @@ import math
 
 import numpy as np
 
+from barrier_builders.barrier_types import barrier_net
 from barrier_builders.net import cable_id_of_paper_number
-from barrier_builders.parallel_bond import BondProperties
+from base.constants import STANDARD_GRAVITY_M_S2
+from base.materials import BondProperties
+from base.scene import Barrier, Outputs, PointLoad, RunControl, Scene
+from base.validate import check_choice, check_int, positive
 
 from .reporters import Reporter
-from .scene import Barrier, Outputs, PointLoad, RunControl, Scene
-from .validate import check_choice, check_int, positive
 
 DEFAULTS = dict(preset="quick", loaded_cable=3, load_per_point_N=700.0, load_points=9,
                 net_width_m=10.0, net_height_m=7.0, d1_m=0.1, d2_m=0.2,
@@ -46,7 +48,7 @@ def scene_from_params(p):
                       net_params=(("width_m", p["net_width_m"]), ("height_m", p["net_height_m"]),
                                   ("d1_m", p["d1_m"]), ("d2_m", p["d2_m"]), ("x0_m", 0.0)),
                       single_wire=mesh, double_twist=mesh, cable=cable)
-    net = barrier.build_net()
+    net = barrier_net(barrier)
     cable_id = cable_id_of_paper_number(p["loaded_cable"])
     nodes = np.unique(net.bonds[net.cable_id == cable_id])
     y = float(net.nodes[nodes[0], 1])
@@ -55,7 +57,7 @@ def scene_from_params(p):
     load = PointLoad(points_m=tuple((0.0, y, float(zk)) for zk in z),
                      force_N=(float(p["load_per_point_N"]), 0.0, 0.0))
     name = f"cable_load_test_cable{p['loaded_cable']}"
-    return Scene(name=name, gravity_m_s2=(0.0, -9.81, 0.0), barrier=barrier, point_loads=(load,),
+    return Scene(name=name, gravity_m_s2=(0.0, -STANDARD_GRAVITY_M_S2, 0.0), barrier=barrier, point_loads=(load,),
                  outputs=Outputs(h5_path=f"{p['out_dir']}/{name}.h5", report_interval_s=1e3),
                  run=RunControl(end_time_s=1e8, dt_safety=0.9, relaxation="mass_scaled",
                                 static_unbalanced_ratio=p["unbalanced_ratio"],

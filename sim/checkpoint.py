@@ -15,6 +15,8 @@ import time
 
 import numpy as np
 
+from .clock import cpu_s
+
 STATE_VERSION = 3
 
 
@@ -28,7 +30,6 @@ def paths(scene, kind="checkpoint"):
 
 def _python_state(built):
     from yade import O
-    from .run import cpu_s
     state = {"version": STATE_VERSION, "iter": O.iter, "time_s": O.time, "scene": built.scene.to_json(),
              "wall_s": built.wall_before_resume_s + (time.time() - built.started_wall),
              "cpu_s": built.cpu_before_resume_s + (cpu_s() - built.started_cpu_s)}

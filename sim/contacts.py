@@ -6,39 +6,18 @@ each pair's restitution into its viscous damping through ``MatchMaker`` on mater
 friction angle is the smaller of the pair's (all 0.7 in Table 1).
 """
 import math
-from dataclasses import dataclass
 
-import numpy as np
+from base.constants import sphere_volume_m3
 
 from .timestep import contact_critical_dt
-from .validate import check_range, non_negative, positive
 
 
-@dataclass(frozen=True)
-class ContactMaterial:
-    """A material that touches debris: density, Hertz elastic constants, restitution
-    against debris, Coulomb friction coefficient."""
-    density_kg_m3: float = 2500.0
-    young_Pa: float = 70e9
-    poisson: float = 0.3
-    restitution: float = 0.7
-    friction_coefficient: float = 0.7
-
-    def __post_init__(self):
-        positive("density_kg_m3", self.density_kg_m3)
-        positive("young_Pa", self.young_Pa)
-        check_range("poisson", self.poisson, -1.0, 0.5, lo_open=True)
-        check_range("restitution", self.restitution, 0.0, 1.0, lo_open=True)
-        non_negative("friction_coefficient", self.friction_coefficient)
-
-    def yade_material(self, label):
-        from yade.wrapper import FrictMat
-        return FrictMat(young=self.young_Pa, poisson=self.poisson, density=self.density_kg_m3,
-                        frictionAngle=math.atan(self.friction_coefficient), label=label)
-
-
-DEBRIS = ContactMaterial()
-WALL = ContactMaterial(density_kg_m3=2500.0, young_Pa=700e9)
+def yade_material(material, label):
+    """YADE's FrictMat for a ``base.materials.ContactMaterial``."""
+    from yade.wrapper import FrictMat
+    return FrictMat(young=material.young_Pa, poisson=material.poisson,
+                    density=material.density_kg_m3,
+                    frictionAngle=math.atan(material.friction_coefficient), label=label)
 
 
 def effective_modulus(young_a, poisson_a, young_b, poisson_b):
@@ -71,11 +50,11 @@ def hertz_critical_dt(m_eff_kg, r_eff_m, e_eff_Pa, g_eff_Pa, speed_m_s):
 
 def pair_dt(radius_a_m, mat_a, radius_b_m, mat_b, speed_m_s, b_is_fixed=False):
     """Hertz step bound of a pair of spheres (b of infinite radius for a wall: radius None)."""
-    m_a = mat_a.density_kg_m3 * 4 / 3 * np.pi * radius_a_m**3
+    m_a = mat_a.density_kg_m3 * sphere_volume_m3(radius_a_m)
     if radius_b_m is None:
         m_eff, r_eff = m_a, radius_a_m
     else:
-        m_b = mat_b.density_kg_m3 * 4 / 3 * np.pi * radius_b_m**3
+        m_b = mat_b.density_kg_m3 * sphere_volume_m3(radius_b_m)
         m_eff = m_a if b_is_fixed else m_a * m_b / (m_a + m_b)
         r_eff = radius_a_m * radius_b_m / (radius_a_m + radius_b_m)
     e_eff = effective_modulus(mat_a.young_Pa, mat_a.poisson, mat_b.young_Pa, mat_b.poisson)

@@ -15,18 +15,13 @@ seconds; the run pauses and ``run()`` re-raises it.
 """
 import math
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.buoyancy import BUOYANCY_MODELS, DEFAULT_BUOYANCY
-from coupling.drag import DEFAULT_DRAG, DRAG_LAWS
-from coupling.porosity import DEFAULT_POROSITY, POROSITY_METHODS
-from coupling.registry import Registry
+from base.constants import sphere_volume_m3
+from base.families import FLUID_DOMAINS
+from base.validate import ParameterError
 
-from .validate import ParameterError, check_choice, check_int
-
-FLUID_DOMAINS = Registry("fluid domain")
 # the densest cell the interval check assumes, at least: a random packing's interior; a
 # packed block's own reachable density (sim.packing.estimated_max_solid_fraction) when higher
 # (0.635 for the paper's block, which shortens tau_p by 14 %)
@@ -58,29 +53,6 @@ def tank_domain(case_dir, channel, spec):
                           {"ymax": Patch("atmosphere", "atmosphere")}, water_boxes=(water_box(channel),))
 
 
-@dataclass(frozen=True)
-class Coupling:
-    """How grains and fluid exchange: every ``interval_steps`` DEM steps (0: the longest whole
-    number of steps within the shortest particle relaxation time, ``interval_steps_for``), with
-    the drag law, porosity method and buoyancy model named (registries in ``coupling``), in the
-    fluid domain named (``FLUID_DOMAINS``: "channel" or "tank"). An interval beyond the explicit
-    drag's stability limit is refused unless ``force_interval`` (``check_interval``)."""
-    interval_steps: int = 0
-    drag: str = DEFAULT_DRAG
-    porosity: str = DEFAULT_POROSITY
-    buoyancy: str = DEFAULT_BUOYANCY
-    domain: str = "channel"
-    step_timeout_s: float = 60.0
-    force_interval: bool = False
-
-    def __post_init__(self):
-        check_int("coupling.interval_steps", self.interval_steps, lo=0)
-        check_choice("coupling.drag", self.drag, DRAG_LAWS.names())
-        check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
-        check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
-        check_choice("coupling.domain", self.domain, FLUID_DOMAINS.names())
-
-
 def cell_volume_m3(scene):
     """Volume of one cell of the scene's channel mesh (fluid.case.channel_cells)."""
     from fluid.case import channel_cells
@@ -95,10 +67,10 @@ def densest_cell_solid_fraction(scene, built):
     radii = [built.debris_radii_m]
     if built.placed is not None:
         radii.append(np.full(len(built.placed.body_ids), scene.barrier.node.radius_m))
-    solid_m3 = float(np.sum(4.0 / 3.0 * math.pi * np.concatenate(radii) ** 3))
+    solid_m3 = float(np.sum(sphere_volume_m3(np.concatenate(radii))))
     dense = EPS_P_DENSE
     if scene.debris is not None and scene.debris.packing is not None:
-        from .packing import estimated_max_solid_fraction
+        from base.debris import estimated_max_solid_fraction
         dense = max(dense, estimated_max_solid_fraction(scene.debris.packing))
     return min(dense, solid_m3 / cell_m3)
 
@@ -171,7 +143,7 @@ def check_centre_porosity(scene, built, dt_s):
     if scene.coupling.porosity != "centre":
         return None
     cell_m3 = cell_volume_m3(scene)
-    v_p_m3 = 4.0 / 3.0 * math.pi * float(built.debris_radii_m.max()) ** 3
+    v_p_m3 = sphere_volume_m3(float(built.debris_radii_m.max()))
     interval_s = built.coupling_interval_steps * dt_s
     speed = v_p_m3 / (cell_m3 ** (2.0 / 3.0) * interval_s)
     limit = scene.debris.max_impact_speed_m_s

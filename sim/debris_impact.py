@@ -38,14 +38,11 @@ scene: studies/accuracy_cost, the README's "Accuracy and cost")
 import dataclasses
 import math
 
-from barrier_builders.parallel_bond import BondProperties
-
-from .contacts import DEBRIS, WALL
-from .coupled import Coupling
-from .geometry import Channel
-from .packing import DebrisSpec
-from .scene import Barrier, Debris, Outputs, RunControl, Scene, Walls
-from .validate import check_choice, positive
+from base.debris import Debris, DebrisSpec
+from base.geometry import Channel
+from base.materials import DEBRIS, WALL, BondProperties
+from base.scene import Barrier, Coupling, Outputs, RunControl, Scene, Walls
+from base.validate import check_choice, positive
 
 DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_type="I",
                 barrier_height_m=1.48, channel_length_m=9.0, channel_width_m=1.2,
@@ -84,7 +81,7 @@ def scene_from_params(p):
     check_choice("preset", p["preset"], PRESETS)
     positive("barrier_height_m", p["barrier_height_m"])
     if p["barrier_height_m"] > p["channel_height_m"]:
-        from .validate import ParameterError
+        from base.validate import ParameterError
         raise ParameterError(f"barrier_height_m={p['barrier_height_m']!r}: taller than the domain "
                              f"(channel_height_m={p['channel_height_m']!r}); allowed range is "
                              f"(0, {p['channel_height_m']:g}]")
@@ -109,7 +106,7 @@ def scene_from_params(p):
     check_choice("fluid", p["fluid"], ("dry", "mixture"))
     fluid = coupling = None
     if p["fluid"] == "mixture":
-        from fluid.spec import FluidSpec
+        from base.fluid import FluidSpec
         # surface tension off by default: the capillary length (2.7 mm) is far below the cells,
         # where it would only drive parasitic currents
         fluid = FluidSpec(cell_size_m=p["cell_size_m"], max_co=p["fluid_max_co"],

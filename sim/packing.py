@@ -55,7 +55,6 @@ mass fractions, solid fraction, block, seed) in ``DEBRISFLOW_PACKING_CACHE`` or
 ``/var/cache/debrisflow/packings``; a hit returns the identical arrays with from_cache=True.
 The density does not change the geometry and is not part of the key.
 """
-import dataclasses
 import hashlib
 import itertools
 import json
@@ -69,127 +68,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .validate import ParameterError, check_int, check_range, positive
+from base.constants import sphere_volume_m3
+from base.debris import DebrisSpec, estimated_max_solid_fraction
+from base.validate import ParameterError
 
 METHOD_VERSION = "fire-inflated-1"
 DEFAULT_CACHE_DIR = "/var/cache/debrisflow/packings"
 CACHE_ENV = "DEBRISFLOW_PACKING_CACHE"
 
-# Highest solid fraction accepted by DebrisSpec: the 0.04/0.08 m 20/80 mixture quenched from
-# random positions reached 0.63 in the default block (21 s) and not 0.64 (gave up after the
-# iteration budget, 174 s). Smaller blocks reach less (walls): see solid_fraction_range.
-PHI_MAX = 0.63
-# Wall-aware estimate of the reachable phi (estimated_max_solid_fraction) and the margin
-# added to it for the DebrisSpec check; between the estimate and estimate + margin the
-# minimiser may still give up (ParameterError from make_packing).
-PHI_BULK = 0.67
-WALL_COEF = 0.093
-REACH_MARGIN = 0.02
 # Radii are inflated by this relative amount during the minimisation (see the module doc).
 INFLATION = 2.0e-3
-MAX_SIZES = 8
 # FIRE time-step cap (unit mass, unit stiffness).
 DT_MAX = 0.2
-FRACTION_SUM_TOL = 1e-9
-
-
-def _sphere_volume(d):
-    return math.pi * d ** 3 / 6.0
-
-
-def _as_float_tuple(name, value):
-    if isinstance(value, (str, bytes)):
-        raise ParameterError(f"{name}={value!r}: must be a sequence of numbers")
-    try:
-        items = tuple(value)
-    except TypeError:
-        items = (value,)
-    out = []
-    for i, v in enumerate(items):
-        check_range(f"{name}[{i}]", v)
-        out.append(float(v))
-    return tuple(out)
-
-
-@dataclass(frozen=True)
-class DebrisSpec:
-    """What to pack. Lists are accepted and stored as tuples.
-
-    diameters_m: sphere diameters (distinct, positive, each smaller than every block side).
-    mass_fractions: one per diameter, each in (0, 1], summing to 1 (within 1e-9).
-    solid_fraction: target phi, in [phi_min, PHI_MAX] where phi_min gives every size at
-        least one sphere (see ``solid_fraction_range``).
-    block_m: (length_m, height_m, width_m) = (L1, H1, W1) along x, y, z.
-    seed: integer >= 0 for the random positions.
-    density_kg_m3: grain density (one for all sizes), for masses only.
-    """
-    diameters_m: tuple = (0.04, 0.08)
-    mass_fractions: tuple = (0.2, 0.8)
-    solid_fraction: float = 0.4983
-    block_m: tuple = (1.2, 1.05, 1.2)
-    seed: int = 0
-    density_kg_m3: float = 2500.0
-
-    def __post_init__(self):
-        d = _as_float_tuple("diameters_m", self.diameters_m)
-        w = _as_float_tuple("mass_fractions", self.mass_fractions)
-        b = _as_float_tuple("block_m", self.block_m)
-        object.__setattr__(self, "diameters_m", d)
-        object.__setattr__(self, "mass_fractions", w)
-        object.__setattr__(self, "block_m", b)
-        if not 1 <= len(d) <= MAX_SIZES:
-            raise ParameterError(f"diameters_m={d!r}: needs 1 to {MAX_SIZES} sizes")
-        for i, di in enumerate(d):
-            positive(f"diameters_m[{i}]", di)
-        if len(set(d)) != len(d):
-            raise ParameterError(f"diameters_m={d!r}: sizes must be distinct")
-        if len(w) != len(d):
-            raise ParameterError(f"mass_fractions={w!r}: needs one value per diameter "
-                                 f"({len(d)} diameters, {len(w)} fractions)")
-        for i, wi in enumerate(w):
-            check_range(f"mass_fractions[{i}]", wi, 0.0, 1.0, lo_open=True)
-        if abs(sum(w) - 1.0) > FRACTION_SUM_TOL:
-            raise ParameterError(f"mass_fractions={w!r}: must sum to 1 (sum is {sum(w)!r})")
-        if len(b) != 3:
-            raise ParameterError(f"block_m={b!r}: needs (length_m, height_m, width_m)")
-        for name, v in zip(("block_m.length_m", "block_m.height_m", "block_m.width_m"), b):
-            positive(name, v)
-            if v <= max(d):
-                raise ParameterError(f"{name}={v!r}: must exceed the largest diameter "
-                                     f"{max(d)!r} m, allowed range is ({max(d):g}, inf)")
-        object.__setattr__(self, "seed", check_int("seed", self.seed, lo=0, hi=2 ** 63 - 1))
-        positive("density_kg_m3", self.density_kg_m3)
-        lo, hi = self.solid_fraction_range()
-        check_range("solid_fraction", self.solid_fraction, lo, hi)
-
-    @property
-    def block_volume_m3(self):
-        L, H, W = self.block_m
-        return L * H * W
-
-    def solid_fraction_range(self):
-        """(phi_min, phi_max) accepted for this spec.
-
-        phi_min: every size gets at least one sphere (real count >= 1 for each size).
-        phi_max: min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)."""
-        V = self.block_volume_m3
-        lo = max(_sphere_volume(di) / (wi * V)
-                 for di, wi in zip(self.diameters_m, self.mass_fractions))
-        return lo, min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)
-
-
-def estimated_max_solid_fraction(spec):
-    """Wall-aware estimate of the densest target the minimiser reaches in spec's block:
-    PHI_BULK - WALL_COEF * d_mean * S / V, with d_mean the mass-weighted mean diameter and
-    S / V the block's surface over its volume (the wall layer is looser than the bulk).
-
-    Fitted to the 0.04/0.08 m 20/80 mixture (seed 1): reached / not reached 0.63 / 0.64 in
-    the default block (S/V = 5.24 m^-1), 0.6041 / - in 0.6 x 0.525 x 0.6 m (10.5),
-    0.58 / 0.6041 in 0.5 x 0.45 x 0.5 m (12.4), 0.565 / 0.58 in 0.4 x 0.35 x 0.4 m (15.7)."""
-    L, H, W = spec.block_m
-    s_over_v = 2.0 * (1.0 / L + 1.0 / H + 1.0 / W)
-    d_mean = sum(d * w for d, w in zip(spec.diameters_m, spec.mass_fractions))
-    return PHI_BULK - WALL_COEF * d_mean * s_over_v
 
 
 @dataclass(frozen=True)
@@ -213,7 +103,7 @@ class Packing:
 
     @property
     def masses_kg(self):
-        return self.spec.density_kg_m3 * 4.0 / 3.0 * math.pi * self.radii_m ** 3
+        return self.spec.density_kg_m3 * sphere_volume_m3(self.radii_m)
 
 
 # ----------------------------------------------------------------------------- counts
@@ -229,7 +119,7 @@ def choose_counts(spec):
     the first in itertools.product order)."""
     d = np.asarray(spec.diameters_m)
     w = np.asarray(spec.mass_fractions)
-    v = math.pi * d ** 3 / 6.0
+    v = sphere_volume_m3(d / 2.0)
     vs = spec.solid_fraction * spec.block_volume_m3
     ismall = int(np.argmin(d))
     others = [k for k in range(len(d)) if k != ismall]
@@ -260,7 +150,7 @@ def choose_counts(spec):
 def phi_tolerance(spec):
     """|phi_achieved - phi| <= v_min / (2 V_block): the smallest size rounds the remaining
     volume to its nearest multiple of v_min (choose_counts)."""
-    return _sphere_volume(min(spec.diameters_m)) / (2.0 * spec.block_volume_m3)
+    return sphere_volume_m3(min(spec.diameters_m) / 2.0) / (2.0 * spec.block_volume_m3)
 
 
 def mass_fraction_tolerance(spec, counts=None):
@@ -277,7 +167,7 @@ def mass_fraction_tolerance(spec, counts=None):
         return 0.0
     if counts is None:
         counts = choose_counts(spec)
-    v = [_sphere_volume(di) for di in spec.diameters_m]
+    v = [sphere_volume_m3(di / 2.0) for di in spec.diameters_m]
     va = sum(n * vi for n, vi in zip(counts, v))
     return sum(v) / va
 
@@ -488,7 +378,7 @@ def make_packing(spec, use_cache=True, cache_folder=None, log=None):
             _save(path, key, x, r, species, counts, wall_s, iters)
     for a in (x, r, species):
         a.setflags(write=False)
-    v = 4.0 / 3.0 * math.pi * r ** 3
+    v = sphere_volume_m3(r)
     vs = float(v.sum())
     fractions = tuple(float(v[species == k].sum() / vs) for k in range(len(spec.diameters_m)))
     pair, wall = check_packing(x, r, spec.block_m) if from_cache else (None, None)

@@ -2,7 +2,7 @@
 the defaults, unknown columns rejected, presets applied under explicit columns."""
 import os
 
-from .validate import ParameterError, check_choice
+from base.validate import ParameterError, check_choice
 
 MAX_STEPS_ENV = "DEBRISFLOW_MAX_STEPS"   # caps a run's steps (the scene smoke tests set it)
 

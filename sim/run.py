@@ -1,10 +1,10 @@
 """Run a built scene to its end time (or to rest), printing progress, then close its file."""
 import math
 import sys
-import resource
 import signal
 import time
 
+from .clock import cpu_s
 from .params import max_steps
 
 
@@ -34,13 +34,6 @@ class Progress:
             return
         print(f"[progress] t={O.time:.4g} s ({100 * done:.1f} %) wall={wall:.1f} s "
               f"ETA={eta:.0f} s {rate:.0f} steps/s", file=self.stream, flush=True)
-
-
-def cpu_s():
-    """CPU seconds of this process and its finished children (the fluid solver once stopped):
-    a cost that other jobs on the machine do not inflate as they do wall time."""
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 # the run hands control back to Python every POLL_STEPS steps (no cost to measure): a SIGTERM
@@ -102,7 +95,7 @@ def run(built, end_time_s=None, progress=True):
     ckpt_every = 0
     if scene.run.checkpoint_interval_s > 0:
         if built.writer is None:
-            from .validate import ParameterError
+            from base.validate import ParameterError
             raise ParameterError(f"run.checkpoint_interval_s={scene.run.checkpoint_interval_s!r}: needs "
                                  f"outputs.h5_path (checkpoints are written beside the HDF5 file)")
         ckpt_every = unit * max(1, int(round(scene.run.checkpoint_interval_s / O.dt / unit)))

@@ -31,7 +31,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from . import runs as R  # noqa: E402
 from .pending import complete  # noqa: E402
-from .summarize import fmt  # noqa: E402
+from .formatting import fmt  # noqa: E402
 
 RELATIVE = ("peak_impact_N", "peak_impact_smoothed_N", "stationary_impact_N", "retained_mass_kg",
             "max_elongation_m")

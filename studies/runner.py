@@ -51,7 +51,7 @@ import time
 import uuid
 from concurrent.futures import ThreadPoolExecutor
 
-from sim.validate import ParameterError, check_choice
+from base.validate import ParameterError, check_choice
 
 from . import runs as R
 from .pending import complete

@@ -37,19 +37,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from . import runs as R  # noqa: E402
 from .failure_modes import DEFAULTS as MODE_DEFAULTS  # noqa: E402
+from .formatting import fmt  # noqa: E402
 from .pending import complete  # noqa: E402
 
 HOLDS, FAILS, NA = "holds", "does not hold", "cannot be evaluated"
-
-
-def fmt(x, digits=4):
-    if isinstance(x, str):
-        return x
-    if x is None or (isinstance(x, float) and not np.isfinite(x)):
-        return "n/a"
-    if isinstance(x, (int, np.integer)):
-        return str(int(x))
-    return f"{x:.{digits}g}"
 
 
 class Claim:

@@ -7,13 +7,12 @@ import warnings
 import pytest
 
 from barrier_builders.barrier_types import build_barrier
-from barrier_builders.parallel_bond import BondProperties
+from base.debris import DebrisSpec
+from base.geometry import Channel
+from base.materials import BondProperties
+from base.scene import Barrier, Coupling, Outputs, PointLoad, RunControl, Scene
+from base.validate import ParameterError
 from sim import debris_impact
-from sim.coupled import Coupling
-from sim.geometry import Channel
-from sim.packing import DebrisSpec
-from sim.scene import Barrier, Outputs, PointLoad, RunControl, Scene
-from sim.validate import ParameterError
 
 
 def refused(fn, *words):
@@ -89,7 +88,7 @@ def test_time_step_above_the_stable_limit_is_refused_unless_forced():
 
 
 def test_fluid_without_coupling_or_channel_is_refused():
-    from fluid.spec import FluidSpec
+    from base.fluid import FluidSpec
     refused(lambda: Scene(fluid=FluidSpec()), "fluid and coupling")
 
 

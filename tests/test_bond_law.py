@@ -7,15 +7,15 @@ terms that the increments neglect are below 1e-8 relative and the tolerance 1e-6
 """
 import math
 
-import numpy as np
 import pytest
 
 pytest.importorskip("yade")
 
 from barrier_builders.breakage import CRITERIA
-from barrier_builders.parallel_bond import BondProperties, section
+from barrier_builders.parallel_bond import section
+from base.materials import BondProperties
+from base.scene import Barrier, RunControl, Scene
 from sim.build import build
-from sim.scene import Barrier, RunControl, Scene
 
 LENGTH_M = 0.02
 RADIUS_M = 0.005

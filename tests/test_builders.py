@@ -9,13 +9,13 @@ import sys
 import numpy as np
 import pytest
 
-from barrier_builders.barrier_types import (BARRIER_TYPES, PAPER_CABLE_BONDS, PAPER_COUNTS,
-                                            build_barrier, report_counts)
+from barrier_builders.barrier_types import PAPER_CABLE_BONDS, PAPER_COUNTS, build_barrier, report_counts
 from barrier_builders.lattices import diamond_net, hexagonal_net, rectangular_net
+from barrier_builders.reinforce import evenly_spaced_elevations_m, with_anchors, with_cables
+from base.families import BARRIER_TYPES
+from base.validate import ParameterError
 from barrier_builders.net import (COMPONENTS, EDGES, cable_id_of_paper_number, component_index,
                                   paper_cable_number)
-from barrier_builders.reinforce import evenly_spaced_elevations_m, with_anchors, with_cables
-from sim.validate import ParameterError
 
 BUILDERS = {"hexagonal": hexagonal_net, "rectangular": rectangular_net, "diamond": diamond_net}
 D1, D2, W, H = 0.02, 0.04, 1.2, 1.06

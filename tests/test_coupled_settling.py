@@ -19,12 +19,12 @@ import pytest
 pytest.importorskip("yade")
 
 import fluid
+from base.debris import Debris, LooseSphere
+from base.fluid import FluidSpec, Phase
+from base.geometry import Channel
+from base.scene import Coupling, RunControl, Scene, Walls
 from coupling.drag import drag_law, koch_hill_f0
-from fluid.spec import FluidSpec, Phase
 from sim.build import build
-from sim.coupled import Coupling
-from sim.geometry import Channel
-from sim.scene import Debris, LooseSphere, RunControl, Scene, Walls
 
 if not fluid.solver_built():
     pytestmark = pytest.mark.skipif(not os.environ.get("CI"), reason="solver not built (make setup)")
@@ -100,7 +100,7 @@ def start_in_tank(rho_p, mu, tmp_path, sim_time_s):
     VOF's parasitic currents (interFoam's too: 0.12 m/s in the water after 0.5 s) would move
     the liquid more than the grain's own physics does."""
     from yade import O
-    from sim.contacts import ContactMaterial
+    from base.materials import ContactMaterial
     ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
                  block_height_m=0.75, barrier_x_m=0.59995)
     spec = FluidSpec(water=Phase("water", 1000.0, mu), cell_size_m=0.05)

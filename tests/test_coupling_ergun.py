@@ -21,10 +21,11 @@ import math
 import numpy as np
 import pytest
 
+from base.debris import DebrisSpec
+from base.fluid import FluidSpec
 from coupling.exchange import compute_exchange
 from coupling.mapping import BoxMesh
-from fluid.spec import FluidSpec
-from sim.packing import DebrisSpec, make_packing
+from sim.packing import make_packing
 
 D = 0.02
 RHO, MU = 1000.0, 1e-3

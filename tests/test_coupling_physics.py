@@ -5,14 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from coupling import (BUOYANCY_MODELS, DRAG_LAWS, POROSITY_METHODS, BoxMesh, MappingError,
-                      compute_exchange, coupling_interval_ok, drag_law, drag_per_particle,
-                      fluid_fraction, particle_volumes_m3, relaxation_time_s,
+from base.families import BUOYANCY_MODELS, DRAG_LAWS, POROSITY_METHODS
+from base.fluid import FluidSpec
+from base.geometry import Channel
+from base.validate import ParameterError
+from coupling import (BoxMesh, MappingError, compute_exchange, coupling_interval_ok, drag_law,
+                      drag_per_particle, fluid_fraction, particle_volumes_m3, relaxation_time_s,
                       stokes_relaxation_time_s, unit_ball_samples)
-from coupling.drag import di_felice_chi, koch_hill_f0
-from fluid import FluidSpec, write_channel_case
-from sim.geometry import Channel
-from sim.validate import ParameterError
+from coupling.drag import koch_hill_f0
+from fluid import write_channel_case
 
 MU, RHO, D = 1e-3, 1000.0, 0.04
 N_S = 512

@@ -16,10 +16,12 @@ import pytest
 
 pytest.importorskip("yade")
 
+from base.debris import Debris, LooseSphere
+from base.geometry import Channel
+from base.materials import DEBRIS, WALL, ContactMaterial, NodeMaterial
+from base.scene import Barrier, RunControl, Scene, Walls
 from sim.build import build
-from sim.contacts import DEBRIS, WALL, ContactMaterial, effective_modulus, hertz_peak
-from sim.geometry import Channel
-from sim.scene import Barrier, Debris, LooseSphere, NodeMaterial, RunControl, Scene, Walls
+from sim.contacts import effective_modulus, hertz_peak
 
 R = 0.04
 

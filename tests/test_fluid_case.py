@@ -1,17 +1,16 @@
 """Case writer and FluidSpec: validation, geometry, boundary kinds, and the cell order that the
 coupling relies on, checked against OpenFOAM's own cell centres (Debian's postProcess)."""
-import math
-import shutil
 
 import numpy as np
 import pytest
 
-from fluid import FluidSpec, Phase, write_box_case, write_channel_case
+from base.fluid import FluidSpec, Phase
+from base.geometry import Channel
+from base.validate import ParameterError
+from fluid import write_box_case, write_channel_case
 from fluid.case import Patch, box_fraction, plane_fraction
 from fluid.foam import run_foam
 from fluid.testing import read_field
-from sim.geometry import Channel
-from sim.validate import ParameterError
 
 
 def test_fluid_spec_defaults_and_validation():

@@ -9,7 +9,8 @@ or gain water. Bound: 1e-11 + 1e-14 per step, relative.
 """
 import numpy as np
 
-from fluid import FluidSpec, write_box_case
+from base.fluid import FluidSpec
+from fluid import write_box_case
 from fluid.case import Patch, _centres
 from fluid.foam import run_foam
 from fluid.testing import log_values, read_field, require_solver, time_dirs

@@ -12,7 +12,8 @@ import time
 import numpy as np
 import pytest
 
-from fluid import FluidClient, FluidSolverError, FluidSpec, write_box_case
+from base.fluid import FluidSpec
+from fluid import FluidClient, FluidSolverError, write_box_case
 from fluid.case import Patch
 from fluid.client import HEADER, MAGIC, STEP, VERSION
 from fluid.testing import require_solver
@@ -252,7 +253,7 @@ def test_channel_with_saturated_debris_block(tmp_path):
     in the block, far below the free-fall speed of the grain-free dam break (g t sin(theta)
     ~ 1.7 m/s at t = 0.3 s). No water leaves in 0.3 s, so its volume must be kept."""
     require_solver()
-    from sim.geometry import Channel
+    from base.geometry import Channel
     from fluid import write_channel_case
     ch = Channel()
     fc = write_channel_case(tmp_path / "ch", ch, FluidSpec())

@@ -17,11 +17,12 @@ epsf = 0.6, Ksl = 1e4 kg/m3/s, Us = 0. After 1 s:
 import numpy as np
 import pytest
 
-from fluid import FluidSpec, write_box_case
+from base.fluid import FluidSpec
+from base.geometry import Channel
+from fluid import write_box_case
 from fluid.case import Patch
 from fluid.foam import run_foam
 from fluid.testing import read_field, require_solver, time_dirs
-from sim.geometry import Channel
 
 DX = 0.025
 RHO = 1000.0

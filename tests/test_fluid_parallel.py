@@ -7,7 +7,8 @@ import shutil
 
 import numpy as np
 
-from fluid import FluidSpec, write_box_case
+from base.fluid import FluidSpec
+from fluid import write_box_case
 from fluid.case import Patch, _centres
 from fluid.foam import run_foam
 from fluid.testing import read_field, require_solver, time_dirs

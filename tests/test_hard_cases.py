@@ -14,14 +14,14 @@ import pytest
 pytest.importorskip("yade")
 
 import fluid
+from base.debris import Debris, LooseSphere
+from base.geometry import Channel
+from base.materials import ContactMaterial
+from base.scene import Barrier, RunControl, Scene, Walls
+from coupling.porosity import particle_volumes_m3
 from sim import debris_impact
 from sim.build import build
-from sim.geometry import Channel
 from sim.run import run
-from sim.scene import Barrier, Debris, LooseSphere, RunControl, Scene, Walls
-from sim.contacts import ContactMaterial
-from coupling.porosity import particle_volumes_m3
-
 
 needs_solver = pytest.mark.skipif(not fluid.solver_built() and not os.environ.get("CI"),
                                   reason="solver not built (make setup)")
@@ -131,7 +131,8 @@ def test_tangential_mode_with_rotation_bounds_the_contact_step():
     the contact bound sees the resting normal stiffness: its automatic step (dt_safety 0.99)
     must keep the rocking bounded; a step from the normal mode alone would not."""
     from yade import O
-    from sim.contacts import DEBRIS, effective_modulus
+    from base.materials import DEBRIS
+    from sim.contacts import effective_modulus
     r, m = 0.04, DEBRIS.density_kg_m3 * 4 / 3 * math.pi * 0.04**3
     built, body, contact, k_n, k_s = resting_sphere_on_the_bed(1.0)
     omega_t = math.sqrt(3.5 * k_s / body.state.mass)
@@ -183,7 +184,8 @@ def test_bond_step_bound_covers_the_shear_rotation_coupling(shear_to_normal, len
     chain: undamped, a chain nudged at 0.97 of the exact limit stays bounded, at 1.03 it
     grows (so the coupling the bound covers is the one the law has)."""
     from yade import O
-    from barrier_builders.parallel_bond import BondProperties, section, stiffnesses
+    from base.materials import BondProperties
+    from barrier_builders.parallel_bond import stiffnesses
     from sim.timestep import bond_critical_dt
     n_bonds, radius = 5, 0.005
     props = BondProperties(shear_to_normal=shear_to_normal, sigma_c_Pa=np.inf, tau_c_Pa=np.inf)
@@ -323,7 +325,7 @@ def test_stiff_cables_hold_a_debris_impact_at_the_automatic_step(tmp_path):
       k_n = 0.5 mm (its tension breaking point)."""
     from yade import O
     from barrier_builders.net import COMPONENTS
-    from barrier_builders.parallel_bond import BondProperties
+    from base.materials import BondProperties
     from sim.build import barrier_dt_limit
     params = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["test"], "preset": "test",
               "out_dir": str(tmp_path), "barrier_type": "III", "initial_speed_m_s": 4.0,
@@ -465,9 +467,9 @@ def settling_scene(tmp_path, interval_steps=1, force=False):
     """A 2 cm grain (2500 kg/m3) released at rest in a tank of liquid of 10 Pa s (Stokes
     regime: terminal slip 3 cm/s, Re_p 0.06), mid-depth in a 0.15 m cell (centre porosity),
     slips up to max_impact_speed_m_s = 0.1 m/s expected."""
-    from fluid.spec import FluidSpec, Phase
-    from sim.coupled import Coupling
-    from sim.scene import Outputs
+    from base.fluid import FluidSpec, Phase
+    from base.scene import Coupling
+    from base.scene import Outputs
     ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
                  block_height_m=0.75, barrier_x_m=0.59995)
     spec = FluidSpec(water=Phase("water", 1000.0, 10.0), cell_size_m=0.15)
@@ -518,7 +520,7 @@ def test_longest_coupling_interval_is_stable_and_a_longer_one_refused(tmp_path):
     |r| < 1 the deviation from the terminal slip never exceeds its initial value."""
     from coupling.drag import relaxation_time_s
     from sim.coupled import shortest_relaxation_time_s
-    from sim.validate import ParameterError
+    from base.validate import ParameterError
     scene = settling_scene(tmp_path)
     dry = build(dataclasses.replace(scene, fluid=None, coupling=None,
                                     outputs=dataclasses.replace(scene.outputs, h5_path="")))

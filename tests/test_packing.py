@@ -13,8 +13,9 @@ import pytest
 from scipy.spatial import cKDTree
 
 import sim.packing as packing
-from sim.packing import DebrisSpec, make_packing
-from sim.validate import ParameterError
+from base.debris import DebrisSpec
+from base.validate import ParameterError
+from sim.packing import make_packing
 
 SMALL = (0.4, 0.35, 0.4)
 MEDIUM = (0.8, 0.7, 0.8)

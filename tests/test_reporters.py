@@ -126,7 +126,8 @@ def test_builders_list_bonds_from_their_lower_end():
     """Every builder numbers level by level from the bed (bonds i < j): the installed
     orientation is +1 for all bonds, so Eq. 24 is the sum of YADE's own bond force vectors
     (numbers reported before the orientation was defined are unchanged)."""
-    from barrier_builders.barrier_types import BARRIER_TYPES, build_barrier
+    from base.families import BARRIER_TYPES
+    from barrier_builders.barrier_types import build_barrier
     for name in ("I", "II", "III", "hexagonal", "rectangular", "diamond"):
         assert name in BARRIER_TYPES
         net = build_barrier(name, width_m=0.6, height_m=0.5)
@@ -183,13 +184,14 @@ def test_node_normals_of_a_tilted_flat_net_are_the_plane_normal(barrier):
 # short YADE scenes: what the reporters measure
 
 def _channel():
-    from sim.geometry import Channel
+    from base.geometry import Channel
     return Channel(length_m=2.4, width_m=0.32, height_m=0.6, slope_deg=35.0, block_length_m=0.3,
                    block_height_m=0.3, barrier_x_m=1.2)
 
 
 def _net_scene(tmp_path, name, sphere, anchor_edges):
-    from sim.scene import Barrier, Debris, Outputs, RunControl, Scene, Walls
+    from base.debris import Debris
+    from base.scene import Barrier, Outputs, RunControl, Scene, Walls
     ch = _channel()
     barrier = Barrier(barrier_type="I", net_params=(("width_m", ch.width_m), ("height_m", 0.3),
                                                     ("x0_m", ch.barrier_x_m), ("anchor_edges", anchor_edges)))
@@ -225,7 +227,7 @@ def test_a_net_resting_on_the_bed_with_no_debris_on_it_reports_no_impact(tmp_pat
     import h5py
     from sim.build import build
     from sim.run import run
-    from sim.scene import LooseSphere
+    from base.debris import LooseSphere
     scene = _net_scene(tmp_path, "bed", LooseSphere((0.1, 0.04, 0.16), 0.04), ("left", "right"))
     built = build(scene)
     run(built, progress=False)
@@ -247,7 +249,7 @@ def test_a_grain_rolling_into_the_net_is_reported_as_impact(tmp_path):
     import h5py
     from sim.build import build
     from sim.run import run
-    from sim.scene import LooseSphere
+    from base.debris import LooseSphere
     ch = _channel()
     r = 0.04
     scene = _net_scene(tmp_path, "hit", LooseSphere((ch.barrier_x_m - 0.005 - r - 0.002, r, 0.16), r),
@@ -334,7 +336,7 @@ def test_f_t_is_the_mixture_mass_down_the_slope(tmp_path, fluid):
         assert a["water_mass_kg"] == pytest.approx(water_kg, rel=1e-9, abs=0.0)
 
 
-def test_total_tensile_force_of_a_deformed_net_in_yade_does_not_depend_on_the_numbering():
+def test_total_tensile_force_of_a_deformed_net_in_yade_does_not_depend_on_the_numbering(monkeypatch):
     """A net anchored at its top edge, bulged out of plane (up to 20 mm) and stretched
     downward (0.1 %), one step in YADE, built twice: as the builder numbers it and with its
     nodes in a random order and half of its bonds listed end to start (YADE keeps the order
@@ -345,10 +347,13 @@ def test_total_tensile_force_of_a_deformed_net_in_yade_does_not_depend_on_the_nu
     pytest.importorskip("yade")
     import dataclasses
     from yade import O, Vector3
+    from barrier_builders.barrier_types import barrier_net
+    from base.scene import Barrier, RunControl, Scene
+    import sim.build as sim_build
     from sim.build import build
-    from sim.scene import Barrier, RunControl, Scene
     params = (("width_m", 0.24), ("height_m", 0.2), ("x0_m", 0.0), ("anchor_edges", ("top",)))
-    net = Barrier(barrier_type="hexagonal", net_params=params).build_net()
+    barrier = Barrier(barrier_type="hexagonal", net_params=params)
+    net = barrier_net(barrier)
     rng = np.random.default_rng(3)
     perm = rng.permutation(net.node_count)
     bonds = np.argsort(perm)[net.bonds]
@@ -357,10 +362,6 @@ def test_total_tensile_force_of_a_deformed_net_in_yade_does_not_depend_on_the_nu
     shuffled = dataclasses.replace(net, nodes=net.nodes[perm], bonds=bonds,
                                    anchored=net.anchored[perm], row=net.row[perm], col=net.col[perm],
                                    edge_flags=net.edge_flags[perm])
-
-    class Shuffled(Barrier):
-        def build_net(self):
-            return shuffled
 
     def eq24_and_yade_sum(barrier):
         built = build(Scene(barrier=barrier, run=RunControl(end_time_s=1.0, dt_s=1e-7)))
@@ -379,8 +380,9 @@ def test_total_tensile_force_of_a_deformed_net_in_yade_does_not_depend_on_the_nu
                            for a, b in built.placed.bond_body_ids], axis=0)
         return eq24, yade_sum
 
-    ref, yade_ref = eq24_and_yade_sum(Barrier(barrier_type="hexagonal", net_params=params))
-    got, yade_got = eq24_and_yade_sum(Shuffled(barrier_type="hexagonal", net_params=params))
+    ref, yade_ref = eq24_and_yade_sum(barrier)
+    monkeypatch.setattr(sim_build, "barrier_net", lambda _: shuffled)
+    got, yade_got = eq24_and_yade_sum(barrier)
     assert ref > 0
     assert got == pytest.approx(ref, rel=1e-9)
     assert np.linalg.norm(yade_ref) == pytest.approx(ref, rel=1e-9)

@@ -14,10 +14,9 @@ import h5py
 import numpy as np
 import pytest
 
-from sim.validate import ParameterError
-from studies import runner
+from base.validate import ParameterError
+from studies import runner, runs as R
 from studies.clusters import ClusterUnavailable, LocalSlurm, LoopbackDask
-from studies import runs as R
 from studies.ports import PortWatch, snapshot
 
 TABLE = os.path.join(R.REPO, "studies", "group1_slope", "smoke.table")

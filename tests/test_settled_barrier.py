@@ -23,12 +23,12 @@ import pytest
 
 pytest.importorskip("yade")
 
+from base.scene import Barrier, RunControl, Scene
+from base.validate import ParameterError
 from sim import debris_impact
 from sim.build import build
 from sim.checkpoint import resume
 from sim.run import run
-from sim.scene import Barrier, RunControl, Scene
-from sim.validate import ParameterError
 
 C1 = (8.0 / math.pi ** 2) ** 2
 CHUNK_STEPS = 100

@@ -10,10 +10,11 @@ import pytest
 
 pytest.importorskip("yade")
 
-from barrier_builders.parallel_bond import BondProperties, section
+from barrier_builders.parallel_bond import section
+from base.materials import BondProperties
+from base.scene import Barrier, Outputs, PointLoad, RunControl, Scene
 from sim.build import build
 from sim.run import run
-from sim.scene import Barrier, Outputs, PointLoad, RunControl, Scene
 
 K_N = 2e8
 RADIUS_M = 0.005
@@ -102,7 +103,7 @@ def test_static_run_with_checkpoints_stops_at_rest(tmp_path, monkeypatch):
 
 
 def test_checkpoints_without_an_output_file_are_refused():
-    from sim.validate import ParameterError
+    from base.validate import ParameterError
     scene = Scene(name="chain", gravity_m_s2=(0.0, 0.0, 0.0),
                   barrier=Barrier(barrier_type="chain", net_params=(("node_count", 3), ("spacing_m", 0.02))),
                   outputs=Outputs(h5_path=""), run=relax_run(checkpoint_interval_s=1e-3))
@@ -114,7 +115,6 @@ def test_checkpoints_without_an_output_file_are_refused():
 def test_hanging_net_reaction_equals_weight(tmp_path, shear_to_normal):
     """A hexagonal net anchored along its top edge, under gravity: at rest the bonds' pull
     on the anchors balances the weight of the free nodes (to the relaxation tolerance)."""
-    from yade import O
     import h5py
     g = (0.0, -9.81, 0.0)
     scene = Scene(name="hanging", gravity_m_s2=g,

@@ -316,7 +316,8 @@ def test_group2_normalises_a_mixture_by_its_grains_and_water(tmp_path):
     the peak force is 3000 N for the mixture and 2000 N dry. The summary's normalised peaks
     are peak / ((grains + water) g sin 35) for the mixture and peak / (grains g sin 35) dry,
     computed here; the mixture's old normalisation by the grains alone is shown beside it."""
-    from studies.summarize import fmt, summarize
+    from studies.formatting import fmt
+    from studies.summarize import summarize
     study = os.path.join(STUDIES_DIR, "group2_solid_fraction")
     rows = R.study_rows(study)
     volume_m3 = 0.6 * 0.525 * 0.6

@@ -9,31 +9,20 @@ import json
 import math
 from dataclasses import dataclass
 
-from barrier_builders.parallel_bond import BondProperties
-from barrier_builders.place import BOND_LAWS
-
-from .contacts import DEBRIS, WALL, ContactMaterial
+from .constants import STANDARD_GRAVITY_M_S2
+from .debris import Debris
+from .families import (BARRIER_TYPES, BOND_LAWS, BUOYANCY_MODELS, DEFAULT_BUOYANCY, DEFAULT_DRAG,
+                       DEFAULT_POROSITY, DRAG_LAWS, FLUID_DOMAINS, POROSITY_METHODS)
+from .fluid import FluidSpec
 from .geometry import Channel
+from .materials import WALL, BondProperties, ContactMaterial, NodeMaterial
 from .validate import ParameterError, check_choice, check_int, check_range, non_negative, positive
 
 
 @dataclass(frozen=True)
-class NodeMaterial(ContactMaterial):
-    """Barrier nodes (SPEC "DEM"): spheres of 0.01 m with the wire's mass lumped on them; the
-    contact constants are for debris-node contacts only (nodes touch nothing else)."""
-    radius_m: float = 0.005
-    density_kg_m3: float = 5300.0
-    young_Pa: float = 5e6
-    restitution: float = 0.3
-
-    def __post_init__(self):
-        super().__post_init__()
-        positive("node.radius_m", self.radius_m)
-
-
-@dataclass(frozen=True)
 class Barrier:
-    """A net by registry name (``barrier_builders.barrier_types``) and its bond properties.
+    """A net by registry name (``BARRIER_TYPES``, filled by ``barrier_builders.barrier_types``)
+    and its bond properties.
 
     ``net_params`` are the builder's keyword arguments as (name, value) pairs. Components:
     single wire (Table 3: 2e8, 1e8 Pa), double twist and cable default to 2x and 4x the
@@ -57,9 +46,8 @@ class Barrier:
     settle_max_steps: int = 200_000
 
     def __post_init__(self):
-        from barrier_builders.barrier_types import BARRIER_TYPES, check_barrier_parameters
-        check_choice("barrier_type", self.barrier_type, BARRIER_TYPES)
-        check_barrier_parameters(self.barrier_type, dict(self.net_params))
+        check_choice("barrier_type", self.barrier_type, BARRIER_TYPES.names())
+        BARRIER_TYPES.get(self.barrier_type).check_parameters(dict(self.net_params))
         if self.double_twist is None:
             object.__setattr__(self, "double_twist", self.single_wire.scaled(2.0))
         if self.cable is None:
@@ -76,12 +64,6 @@ class Barrier:
         return {"single_wire": self.single_wire, "double_twist": self.double_twist,
                 "cable": self.cable}
 
-    def build_net(self):
-        from barrier_builders.barrier_types import build_barrier
-        params = dict(self.net_params)
-        params.setdefault("node_radius_m", self.node.radius_m)
-        return build_barrier(self.barrier_type, **params)
-
 
 @dataclass(frozen=True)
 class PointLoad:
@@ -97,53 +79,6 @@ class PointLoad:
                 raise ParameterError(f"point_load.points_m: {p!r} is not an (x, y, z) point")
         if len(self.force_N) != 3 or not all(math.isfinite(f) for f in self.force_N):
             raise ParameterError(f"point_load.force_N={self.force_N!r}: must be a finite (Fx, Fy, Fz)")
-
-
-@dataclass(frozen=True)
-class LooseSphere:
-    """One debris sphere placed by hand (tests, boulders)."""
-    centre_m: tuple
-    radius_m: float
-    velocity_m_s: tuple = (0.0, 0.0, 0.0)
-
-    def __post_init__(self):
-        positive("sphere.radius_m", self.radius_m)
-        if len(self.centre_m) != 3 or len(self.velocity_m_s) != 3:
-            raise ParameterError(f"sphere: centre_m={self.centre_m!r} and velocity_m_s="
-                                 f"{self.velocity_m_s!r} must be (x, y, z)")
-
-
-@dataclass(frozen=True)
-class Debris:
-    """Debris grains: a packing (``sim.packing.DebrisSpec``) and/or hand-placed spheres.
-
-    In a channel scene a grain that crosses F3 (x > length) or F4 (y > height) is removed
-    and counted as passed; the check runs every ``removal_interval_steps``.
-    ``max_impact_speed_m_s`` is the fastest contact the time step must resolve.
-    ``initial_velocity_m_s`` is the packing's grains' velocity at the start (loose spheres
-    carry their own); it may not exceed ``max_impact_speed_m_s``."""
-    packing: object = None
-    spheres: tuple = ()
-    material: ContactMaterial = DEBRIS
-    removal_interval_steps: int = 50
-    max_impact_speed_m_s: float = 10.0
-    initial_velocity_m_s: tuple = (0.0, 0.0, 0.0)
-
-    def __post_init__(self):
-        if self.packing is None and not self.spheres:
-            raise ParameterError("debris: needs a packing or at least one sphere")
-        check_int("debris.removal_interval_steps", self.removal_interval_steps, lo=1)
-        positive("debris.max_impact_speed_m_s", self.max_impact_speed_m_s)
-        v = self.initial_velocity_m_s
-        if len(v) != 3 or not all(math.isfinite(c) for c in v):
-            raise ParameterError(f"debris.initial_velocity_m_s={v!r}: must be a finite "
-                                 "(vx, vy, vz)")
-        speed = math.sqrt(sum(c * c for c in v))
-        if speed > self.max_impact_speed_m_s:
-            raise ParameterError(f"debris.initial_velocity_m_s={v!r}: speed {speed:g} m/s above "
-                                 f"debris.max_impact_speed_m_s={self.max_impact_speed_m_s!r} (the "
-                                 f"time step would not resolve its contacts); allowed range is "
-                                 f"[0, {self.max_impact_speed_m_s:g}] m/s")
 
 
 WALL_FACES = ("bed", "left", "side_near", "side_far")
@@ -223,17 +158,40 @@ class RunControl:
 
 
 @dataclass(frozen=True)
+class Coupling:
+    """How grains and fluid exchange: every ``interval_steps`` DEM steps (0: the longest whole
+    number of steps within the shortest particle relaxation time, ``interval_steps_for``), with
+    the drag law, porosity method and buoyancy model named (``base.families``), in the
+    fluid domain named (``FLUID_DOMAINS``: "channel" or "tank"). An interval beyond the explicit
+    drag's stability limit is refused unless ``force_interval`` (``check_interval``)."""
+    interval_steps: int = 0
+    drag: str = DEFAULT_DRAG
+    porosity: str = DEFAULT_POROSITY
+    buoyancy: str = DEFAULT_BUOYANCY
+    domain: str = "channel"
+    step_timeout_s: float = 60.0
+    force_interval: bool = False
+
+    def __post_init__(self):
+        check_int("coupling.interval_steps", self.interval_steps, lo=0)
+        check_choice("coupling.drag", self.drag, DRAG_LAWS.names())
+        check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
+        check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
+        check_choice("coupling.domain", self.domain, FLUID_DOMAINS.names())
+
+
+@dataclass(frozen=True)
 class Scene:
     """What is simulated. ``None`` components are absent and cost nothing."""
     name: str = "scene"
-    gravity_m_s2: tuple = (0.0, -9.81, 0.0)
+    gravity_m_s2: tuple = (0.0, -STANDARD_GRAVITY_M_S2, 0.0)
     channel: Channel = None
     barrier: Barrier = None
     point_loads: tuple = ()
     debris: Debris = None
     walls: Walls = None
-    fluid: object = None          # fluid.FluidSpec: water and air, CFD mesh
-    coupling: object = None       # sim.coupled.Coupling: how grains and fluid exchange
+    fluid: FluidSpec = None       # water and air, CFD mesh
+    coupling: Coupling = None     # how grains and fluid exchange
     outputs: Outputs = Outputs()
     run: RunControl = RunControl()
 
@@ -273,5 +231,4 @@ class Scene:
         return json.dumps(dataclasses.asdict(self), default=default, sort_keys=True)
 
 
-__all__ = ["Barrier", "BondProperties", "Channel", "ContactMaterial", "Debris", "LooseSphere",
-           "NodeMaterial", "Outputs", "PointLoad", "RunControl", "Scene", "Walls"]
+__all__ = ["Barrier", "Coupling", "Outputs", "PointLoad", "RunControl", "Scene", "Walls"]

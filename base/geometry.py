@@ -2,9 +2,8 @@
 import math
 from dataclasses import dataclass
 
+from .constants import STANDARD_GRAVITY_M_S2 as G_M_S2
 from .validate import check_range, positive
-
-G_M_S2 = 9.81
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,13 @@
 """The fluid description of a scene (SPEC "Fluid"): phases, mesh size and solver controls.
 
 Every parameter carries its unit in its name and is checked on construction; a bad value raises
-``sim.validate.ParameterError`` naming the parameter, the value and the allowed range."""
+``base.validate.ParameterError`` naming the parameter, the value and the allowed range."""
 from dataclasses import dataclass, field
 
-from sim.validate import ParameterError, check_choice, check_int, check_range, positive
+from .validate import ParameterError, check_choice, check_int, check_range, positive
+
+
+EPS_F_MIN = 0.05     # lower clip of the fluid volume fraction eps_f (solver and exchange)
 
 
 @dataclass(frozen=True)
@@ -45,7 +48,7 @@ class FluidSpec:
     max_delta_t_s: float = 0.01
     end_time_s: float = 5.0             # standalone runs; coupled runs go where they are told
     write_interval_s: float = 0.1
-    eps_f_min: float = 0.05             # lower clip of the fluid volume fraction epsf
+    eps_f_min: float = EPS_F_MIN
     max_velocity_m_s: float = 100.0     # |U| above this is divergence: the solver stops
     n_alpha_corr: int = 2
     n_alpha_subcycles: int = 1

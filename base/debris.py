@@ -1,0 +1,163 @@
+"""The debris: what to pack (``DebrisSpec``; ``sim.packing`` packs it), hand-placed spheres,
+and the grains' material and removal rule (``Debris``)."""
+import math
+from dataclasses import dataclass
+
+from .constants import GRAIN_DENSITY_KG_M3, sphere_volume_m3
+from .materials import DEBRIS, ContactMaterial
+from .validate import ParameterError, check_int, check_range, positive
+
+# Highest solid fraction accepted by DebrisSpec: the 0.04/0.08 m 20/80 mixture quenched from
+# random positions reached 0.63 in the default block (21 s) and not 0.64 (gave up after the
+# iteration budget, 174 s). Smaller blocks reach less (walls): see solid_fraction_range.
+PHI_MAX = 0.63
+# Wall-aware estimate of the reachable phi (estimated_max_solid_fraction) and the margin
+# added to it for the DebrisSpec check; between the estimate and estimate + margin the
+# minimiser may still give up (ParameterError from make_packing).
+PHI_BULK = 0.67
+WALL_COEF = 0.093
+REACH_MARGIN = 0.02
+MAX_SIZES = 8
+FRACTION_SUM_TOL = 1e-9
+
+
+def _as_float_tuple(name, value):
+    if isinstance(value, (str, bytes)):
+        raise ParameterError(f"{name}={value!r}: must be a sequence of numbers")
+    try:
+        items = tuple(value)
+    except TypeError:
+        items = (value,)
+    out = []
+    for i, v in enumerate(items):
+        check_range(f"{name}[{i}]", v)
+        out.append(float(v))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class DebrisSpec:
+    """What to pack. Lists are accepted and stored as tuples.
+
+    diameters_m: sphere diameters (distinct, positive, each smaller than every block side).
+    mass_fractions: one per diameter, each in (0, 1], summing to 1 (within 1e-9).
+    solid_fraction: target phi, in [phi_min, PHI_MAX] where phi_min gives every size at
+        least one sphere (see ``solid_fraction_range``).
+    block_m: (length_m, height_m, width_m) = (L1, H1, W1) along x, y, z.
+    seed: integer >= 0 for the random positions.
+    density_kg_m3: grain density (one for all sizes), for masses only.
+    """
+    diameters_m: tuple = (0.04, 0.08)
+    mass_fractions: tuple = (0.2, 0.8)
+    solid_fraction: float = 0.4983
+    block_m: tuple = (1.2, 1.05, 1.2)
+    seed: int = 0
+    density_kg_m3: float = GRAIN_DENSITY_KG_M3
+
+    def __post_init__(self):
+        d = _as_float_tuple("diameters_m", self.diameters_m)
+        w = _as_float_tuple("mass_fractions", self.mass_fractions)
+        b = _as_float_tuple("block_m", self.block_m)
+        object.__setattr__(self, "diameters_m", d)
+        object.__setattr__(self, "mass_fractions", w)
+        object.__setattr__(self, "block_m", b)
+        if not 1 <= len(d) <= MAX_SIZES:
+            raise ParameterError(f"diameters_m={d!r}: needs 1 to {MAX_SIZES} sizes")
+        for i, di in enumerate(d):
+            positive(f"diameters_m[{i}]", di)
+        if len(set(d)) != len(d):
+            raise ParameterError(f"diameters_m={d!r}: sizes must be distinct")
+        if len(w) != len(d):
+            raise ParameterError(f"mass_fractions={w!r}: needs one value per diameter "
+                                 f"({len(d)} diameters, {len(w)} fractions)")
+        for i, wi in enumerate(w):
+            check_range(f"mass_fractions[{i}]", wi, 0.0, 1.0, lo_open=True)
+        if abs(sum(w) - 1.0) > FRACTION_SUM_TOL:
+            raise ParameterError(f"mass_fractions={w!r}: must sum to 1 (sum is {sum(w)!r})")
+        if len(b) != 3:
+            raise ParameterError(f"block_m={b!r}: needs (length_m, height_m, width_m)")
+        for name, v in zip(("block_m.length_m", "block_m.height_m", "block_m.width_m"), b):
+            positive(name, v)
+            if v <= max(d):
+                raise ParameterError(f"{name}={v!r}: must exceed the largest diameter "
+                                     f"{max(d)!r} m, allowed range is ({max(d):g}, inf)")
+        object.__setattr__(self, "seed", check_int("seed", self.seed, lo=0, hi=2 ** 63 - 1))
+        positive("density_kg_m3", self.density_kg_m3)
+        lo, hi = self.solid_fraction_range()
+        check_range("solid_fraction", self.solid_fraction, lo, hi)
+
+    @property
+    def block_volume_m3(self):
+        L, H, W = self.block_m
+        return L * H * W
+
+    def solid_fraction_range(self):
+        """(phi_min, phi_max) accepted for this spec.
+
+        phi_min: every size gets at least one sphere (real count >= 1 for each size).
+        phi_max: min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)."""
+        V = self.block_volume_m3
+        lo = max(sphere_volume_m3(di / 2.0) / (wi * V)
+                 for di, wi in zip(self.diameters_m, self.mass_fractions))
+        return lo, min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)
+
+
+def estimated_max_solid_fraction(spec):
+    """Wall-aware estimate of the densest target the minimiser reaches in spec's block:
+    PHI_BULK - WALL_COEF * d_mean * S / V, with d_mean the mass-weighted mean diameter and
+    S / V the block's surface over its volume (the wall layer is looser than the bulk).
+
+    Fitted to the 0.04/0.08 m 20/80 mixture (seed 1): reached / not reached 0.63 / 0.64 in
+    the default block (S/V = 5.24 m^-1), 0.6041 / - in 0.6 x 0.525 x 0.6 m (10.5),
+    0.58 / 0.6041 in 0.5 x 0.45 x 0.5 m (12.4), 0.565 / 0.58 in 0.4 x 0.35 x 0.4 m (15.7)."""
+    L, H, W = spec.block_m
+    s_over_v = 2.0 * (1.0 / L + 1.0 / H + 1.0 / W)
+    d_mean = sum(d * w for d, w in zip(spec.diameters_m, spec.mass_fractions))
+    return PHI_BULK - WALL_COEF * d_mean * s_over_v
+
+
+@dataclass(frozen=True)
+class LooseSphere:
+    """One debris sphere placed by hand (tests, boulders)."""
+    centre_m: tuple
+    radius_m: float
+    velocity_m_s: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        positive("sphere.radius_m", self.radius_m)
+        if len(self.centre_m) != 3 or len(self.velocity_m_s) != 3:
+            raise ParameterError(f"sphere: centre_m={self.centre_m!r} and velocity_m_s="
+                                 f"{self.velocity_m_s!r} must be (x, y, z)")
+
+
+@dataclass(frozen=True)
+class Debris:
+    """Debris grains: a packing (``DebrisSpec``, packed by ``sim.packing``) and/or hand-placed spheres.
+
+    In a channel scene a grain that crosses F3 (x > length) or F4 (y > height) is removed
+    and counted as passed; the check runs every ``removal_interval_steps``.
+    ``max_impact_speed_m_s`` is the fastest contact the time step must resolve.
+    ``initial_velocity_m_s`` is the packing's grains' velocity at the start (loose spheres
+    carry their own); it may not exceed ``max_impact_speed_m_s``."""
+    packing: DebrisSpec = None
+    spheres: tuple = ()
+    material: ContactMaterial = DEBRIS
+    removal_interval_steps: int = 50
+    max_impact_speed_m_s: float = 10.0
+    initial_velocity_m_s: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        if self.packing is None and not self.spheres:
+            raise ParameterError("debris: needs a packing or at least one sphere")
+        check_int("debris.removal_interval_steps", self.removal_interval_steps, lo=1)
+        positive("debris.max_impact_speed_m_s", self.max_impact_speed_m_s)
+        v = self.initial_velocity_m_s
+        if len(v) != 3 or not all(math.isfinite(c) for c in v):
+            raise ParameterError(f"debris.initial_velocity_m_s={v!r}: must be a finite "
+                                 "(vx, vy, vz)")
+        speed = math.sqrt(sum(c * c for c in v))
+        if speed > self.max_impact_speed_m_s:
+            raise ParameterError(f"debris.initial_velocity_m_s={v!r}: speed {speed:g} m/s above "
+                                 f"debris.max_impact_speed_m_s={self.max_impact_speed_m_s!r} (the "
+                                 f"time step would not resolve its contacts); allowed range is "
+                                 f"[0, {self.max_impact_speed_m_s:g}] m/s")
