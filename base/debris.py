@@ -8,8 +8,8 @@ from .materials import DEBRIS, ContactMaterial
 from .validate import ParameterError, check_int, check_range, positive
 
 # Highest solid fraction accepted by DebrisSpec: the 0.04/0.08 m 20/80 mixture quenched from
-# random positions reached 0.63 in the default block (21 s) and not 0.64 (gave up after the
-# iteration budget, 174 s). Smaller blocks reach less (walls): see solid_fraction_range.
+# random positions reached 0.63 in the default block and not 0.64 (gave up after the
+# iteration budget). Smaller blocks reach less (walls): see solid_fraction_range.
 PHI_MAX = 0.63
 # Wall-aware estimate of the reachable phi (estimated_max_solid_fraction) and the margin
 # added to it for the DebrisSpec check; between the estimate and estimate + margin the

@@ -225,8 +225,6 @@ class Scene:
         def default(o):
             if dataclasses.is_dataclass(o):
                 return {"type": type(o).__name__, **dataclasses.asdict(o)}
-            if isinstance(o, float) and not math.isfinite(o):
-                return str(o)
             return str(o)
         return json.dumps(dataclasses.asdict(self), default=default, sort_keys=True)
 

@@ -5,6 +5,7 @@
 - dem_overhead: particle-steps per second of the dry pipeline against bare YADE, 1 and 2 threads;
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
 - scaling: DEM cost against the body count, fluid cost against the cell count, exponents;
+- packing: what a packing costs to generate (spheres, iterations, wall time);
 - memory: peak resident memory of each preset's coupled scene, solver included;
 - runner: studies.runner's wall time and own overhead per row on local (1, 2 jobs), a loopback
   Dask cluster (and one worker killed mid-row) and a one-host Slurm, with the ports each opened;
@@ -61,6 +62,7 @@ PARTS = {
     "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),
                                 json.loads((BENCH / "coupling_results.json").read_text()))[1],
     "scaling": lambda: (_module("scaling"), json.loads((BENCH / "scaling_results.json").read_text()))[1],
+    "packing": lambda: (_module("packing"), json.loads((BENCH / "packing_results.json").read_text()))[1],
     "memory": lambda: (_module("memory"), json.loads((BENCH / "memory_results.json").read_text()))[1],
     "runner": lambda: (_module("runner_bench"), json.loads((BENCH / "runner_results.json").read_text()))[1],
     "demo": demo,

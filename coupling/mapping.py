@@ -73,10 +73,6 @@ class BoxMesh:
         to the last cell)."""
         return np.where(self.inside(points_m), self.flat_index(self.ijk_of(points_m)), -1)
 
-    def cell_index_clamped(self, points_m):
-        """Cell id of each point, points outside the box going to the nearest boundary cell."""
-        return self.flat_index(self.ijk_of(points_m))
-
     def centres(self):
         """Cell centres (n_cells, 3) in cell-id order, computed from the ids themselves."""
         ids = np.arange(self.n_cells)

@@ -17,8 +17,8 @@ Accuracy of divided (n samples, default 512): the samples are built so that thei
 each axis sits exactly at the n quantile midpoints of the ball's marginal (3/4)(1 - x^2); the
 fraction of a sphere cut by ONE cell face (axis-aligned plane) is therefore within 1/(2n) of
 the exact cap fraction (1e-3 at n = 512), at any offset. Cuts by two or three faces (edges and
-corners) are not exact: over a grid of offsets the measured max error is 0.008 of V_p for two
-faces and 0.011 for three at n = 512 (tests check 0.015).
+corners) are not exact; the tests hold them to twice the standard error of as many independent
+uniform samples, sqrt(p (1 - p) / n) for a share p.
 The rank transform moves a few samples up to 2 % of r outside the sphere. A sphere larger
 than a cell is spread with the same n samples: each cell's share is then good to about
 1/(2n) per face crossing its slab, i.e. coarse when d/dx approaches n^(1/3) (~8 at n = 512).

@@ -99,9 +99,6 @@ class FluidCase:
         ids = ijk[:, 0] + n[0] * (ijk[:, 1] + n[1] * ijk[:, 2])
         return np.where(inside, ids, -1)
 
-    def foam_file(self):
-        return self.path / "case.foam"
-
 
 def _centres(size, n):
     d = [L / k for L, k in zip(size, n)]
@@ -472,8 +469,7 @@ def write_channel_case(case_dir, channel, fluid=None, *, water_in_block=True, ep
     F3 (x = L3) an open end at p = 0 (a free outfall: water and grains leave the channel
     there; air may come back in), F4 (y = H) atmosphere. Gravity channel.gravity_m_s2().
     F3 is not the SPEC's zero-gradient outlet: zero-gradient pressure and velocity together
-    leave the outlet flux undetermined, and in the coupled impact the air at F3 ran away to
-    over 100 m/s within 20 ms (t = 1.0-1.6 s of the quick mixture, at 0.15 and 0.075 m cells).
+    leave the outlet flux undetermined, and the air at F3 ran away in coupled impacts.
     Water initially fills the debris block [0, L1] x [0, H1] x [0, W] (exact cell fractions)."""
     fluid = fluid or FluidSpec()
     n = channel_cells(channel, fluid.cell_size_m)

@@ -31,7 +31,6 @@ PRESETS = {"paper": dict(d1_m=0.02, d2_m=0.04),
            "quick": dict(d1_m=0.1, d2_m=0.2),
            "test": dict(d1_m=0.25, d2_m=0.5, unbalanced_ratio=1e-3, max_steps=60000)}
 CABLE_COUNT = 6
-CABLE_SPACING_M = 1.0
 
 
 def scene_from_params(p):

@@ -136,10 +136,8 @@ def check_centre_porosity(scene, built, dt_s):
     """Warn when ``centre`` porosity would drive the water faster than the fastest grain the
     scene expects (debris.max_impact_speed_m_s): a grain whose centre crosses a cell face moves
     its whole volume V_p to the next cell within one exchange, and the water it displaces runs
-    through the face at about V_p / (V_cell^(2/3) dt_c). Measured on the paper's densest debris in
-    water (phi 0.6041, 0.08 m grains, study preset): 0.15 m cells at 4.7 m/s (100 steps) ran;
-    0.15 m cells at 23 m/s (20 steps) and 0.075 m cells at 18 m/s (100 steps) diverged after
-    4.7 and 11 ms. Returns the message or None."""
+    through the face at about V_p / (V_cell^(2/3) dt_c); dense moving debris makes the solver
+    diverge where that exceeds the speeds the scene resolves. Returns the message or None."""
     if scene.coupling.porosity != "centre":
         return None
     cell_m3 = cell_volume_m3(scene)

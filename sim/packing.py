@@ -37,14 +37,10 @@ INFLATION (r_i + r_j)). Loaded into YADE with E = 70 GPa Hertz-Mindlin and box w
 0.8 x 0.7 x 0.8 m block at phi = 0.6041 (2,420 spheres) had no real contact and zero velocity
 after 200 steps.
 
-Cost (measured on this machine, 2 shared cores, seed 0, default block 1.2 x 1.05 x 1.2 m):
-phi = 0.0739: 1,003 spheres, 52 iterations, 0.03 s; phi = 0.4983: 6,748 spheres, 190
-iterations, 1-2 s; phi = 0.6041: 8,175 spheres, 742 iterations, 4-6 s; phi = 0.63: 21 s
-(6,216 iterations). Near the jamming density the iterations depend on the seed: phi = 0.6041
-in the study preset's 0.6 x 0.525 x 0.6 m block needs 29,002 / 10,028 / 9,093 iterations for
-seeds 0 / 1 / 2 (15 / 3 / 5 s) and seed 3 is not separated after 100,000. An unreachable
-target costs the whole iteration budget (max_iterations: 30,000 + 2 N, about 4 minutes for
-the default block) before the ParameterError. Memory: a few pair arrays of ~10 N entries.
+Cost: ``bench/packing.py`` (spheres, iterations and wall time). Near the jamming density the
+iterations depend on the seed; an unreachable target costs the whole iteration budget
+(``max_iterations``: 30,000 + 2 N) before the ParameterError. Memory: a few pair arrays of
+~10 N entries.
 
 YADE: this module does not import YADE and never touches the global scene ``O``; it may be
 called at any time, including while a simulation is set up. The caller puts the spheres into

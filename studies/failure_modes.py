@@ -33,7 +33,6 @@ import math
 
 import numpy as np
 
-MODES = ("I", "II", "III", "IV", "none")
 DEFAULTS = dict(edge_band=0.2, initial_fraction=0.1, min_initial=3, mixed_fraction=0.25,
                 deformation_fraction=0.25)
 

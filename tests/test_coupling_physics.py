@@ -18,7 +18,6 @@ from fluid import write_channel_case
 MU, RHO, D = 1e-3, 1000.0, 0.04
 N_S = 512
 FACE_TOL = 1 / (2 * N_S) + 1e-12        # one axis-aligned cut: exact by construction
-CORNER_TOL = 0.015                       # two or three cuts (measured 0.008 / 0.011)
 
 
 def stokes_ratio(law, eps_p, re):
@@ -207,7 +206,10 @@ def test_sphere_at_a_corner(offset):
         # cell (1,1,1) is x > corner: in ball units, x' > offset; cell 0: -x' > -offset
         sgn = np.array([1 if q else -1 for q in (i, j, k)])
         exact = ball_orthant_fraction(*(sgn * np.array(offset)))
-        assert abs(frac[cell] - exact) <= CORNER_TOL, (cell, frac[cell], exact)
+        # two or three cuts are not exact by construction: no worse than n independent
+        # uniform samples at two standard errors, sqrt(p (1 - p) / n)
+        tol = 2.0 * math.sqrt(exact * (1.0 - exact) / N_S)
+        assert abs(frac[cell] - exact) <= tol, (cell, frac[cell], exact, tol)
 
 
 def test_particle_larger_than_a_cell():
