@@ -1,10 +1,10 @@
 """Tier 2: the mixture (coupled) scene at the ``test`` preset, end to end with the OpenFOAM
 solver: the exchange conserves momentum, the water starts in the block's pores, grains stay
-accounted for, a dry twin starts no fluid process, and a killed solver stops the run within
-seconds with its log."""
+accounted for, a dry twin starts no fluid process, and a killed solver stops the run at the
+next exchange with its log."""
+import json
 import os
 import signal
-import time
 
 import h5py
 import numpy as np
@@ -75,17 +75,17 @@ def test_dry_twin_starts_no_fluid_process(tmp_path):
     assert "fluid_coupling" not in [e.label for e in O.engines]
 
 
-def test_killed_solver_stops_the_run_within_seconds(tmp_path):
+def test_killed_solver_stops_the_run_at_the_next_exchange(tmp_path):
+    from yade import O
     from fluid.client import FluidSolverError
     scene = mixture_scene(tmp_path, end_time_s=5.0)
     built = build(scene)
     os.kill(built.coupling.client.proc.pid, signal.SIGKILL)
-    t0 = time.time()
-    with pytest.raises(FluidSolverError):
+    with pytest.raises(FluidSolverError, match="solver"):
         run(built, progress=False)
-    assert time.time() - t0 < 10
-    with h5py.File(scene.outputs.h5_path) as f:     # the file is intact and opens
-        assert "series" in f or f.attrs["scene"]
+    assert O.iter <= built.coupling_interval_steps       # not one exchange further
+    with h5py.File(scene.outputs.h5_path) as f:     # the file is intact and says what ran
+        assert json.loads(f.attrs["scene"])["name"] == scene.name
     from sim.checkpoint import paths
     assert all(os.path.exists(p) for p in paths(scene, "postmortem"))   # the DEM state it stopped in
 

@@ -71,8 +71,12 @@ def test_cantilever_chain_matches_discrete_beam_theory(tmp_path, monkeypatch, sh
     k_sA, k_nI = shear_to_normal * K_N * area, K_N * inertia
     delta_theory = n_bonds * load_N / k_sA + load_N * length**2 * (n_bonds**3 / 3 - n_bonds / 12) / k_nI
     theta_theory = load_N * length * n_bonds**2 / 2 / k_nI
-    assert abs(delta / delta_theory - 1) < 0.02
-    assert abs(theta / theta_theory - 1) < 0.02
+    # at rest to the unbalanced-force ratio u, each of the N free nodes may keep a residual of
+    # about u P; a residual on a node moves the tip by at most what P does there, so the tip
+    # is off by at most N u of its deflection (and rotation)
+    tol = n_bonds * scene.run.static_unbalanced_ratio
+    assert abs(delta / delta_theory - 1) < tol
+    assert abs(theta / theta_theory - 1) < tol
 
 
 def test_static_run_with_checkpoints_stops_at_rest(tmp_path, monkeypatch):
