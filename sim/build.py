@@ -25,14 +25,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from barrier_builders.barrier_types import barrier_net
-from barrier_builders.breakage import BondBreakage, BondReader
 from barrier_builders.place import NODE_GROUP_MASK, node_material, place_net
 from base.validate import ParameterError
 
 from . import reporters as rep
+from .bonds import BondReader, bond_stiffness_table
 from .bulk import BodyTable
 from .clock import cpu_s
 from .contacts import yade_material
+from .engines.breakage import BondBreakage
+from .engines.relaxation import KineticDamping, StaticCheck, scale_masses_for_relaxation
+from .engines.removal import DebrisAccounting
 from .output import H5Writer
 from .timestep import bond_critical_dt
 
@@ -80,22 +83,6 @@ def _barrier(scene, built):
         built.breakage = BondBreakage(built.placed, built.bond_reader,
                                       max_interval_steps=b.breakage_max_interval_steps,
                                       margin=b.breakage_margin)
-
-
-def bond_stiffness_table(placed):
-    """(M, 4) axial, objective shear (k_s A of Eq. 17), bending and twist stiffness of the
-    placed bonds, read from YADE. CohFrictPhys.ks carries YADE's (Ra+Rb)/L shear scaling
-    (``place._set_parallel_bond``), undone here; the wire law has no moments (kr = ktw = 0)."""
-    from yade import O
-    inters = (O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids)
-    if placed.law == "wire":
-        rows = [(i.phys.kn, i.phys.ks, 0.0, 0.0) for i in inters]
-    else:
-        rows = [(i.phys.kn, i.phys.ks, i.phys.kr, i.phys.ktw) for i in inters]
-    k = np.array(rows, dtype=float).reshape(-1, 4)
-    if placed.law == "parallel_bond":
-        k[:, 1] *= 2 * placed.net.node_radius_m / placed.initial_length_m
-    return k
 
 
 def barrier_dt_limit(placed):
@@ -162,92 +149,6 @@ def default_reporters(scene):
     if scene.outputs.snapshot_interval_s > 0:
         out.append(rep.SnapshotReporter(scene.outputs.snapshot_interval_s))
     return out
-
-
-class StaticCheck:
-    """Pause the run once it has met the run's static criteria at two consecutive checks."""
-
-    def __init__(self, built, run):
-        self.built, self.run, self.below = built, run, 0
-        self.kinetic_energy_J = self.unbalanced_ratio = math.inf
-
-    def __call__(self):
-        from yade import O, utils
-        self.kinetic_energy_J = utils.kineticEnergy()
-        self.unbalanced_ratio = utils.unbalancedForce()
-        ok = ((self.run.static_kinetic_energy_J <= 0 or self.kinetic_energy_J < self.run.static_kinetic_energy_J)
-              and (self.run.static_unbalanced_ratio <= 0 or self.unbalanced_ratio < self.run.static_unbalanced_ratio))
-        self.below = self.below + 1 if ok else 0
-        if self.below >= 2:
-            self.built.static_reached = True
-            O.pause()
-
-
-class KineticDamping:
-    """Dynamic relaxation's kinetic damping: whenever the kinetic energy drops after a rise,
-    the motion has passed an energy peak; it is taken back one step and stopped there.
-
-    It runs before ``newton``, where YADE holds the forces F(x_n) and the half-step velocities
-    v_(n-1/2). Leap-frog conserves, per mode of frequency omega, H = v_(n-1/2)^2 / 2 +
-    omega^2 x_(n-1) x_n / 2 >= (1 - (omega dt / 2)^2) omega^2 x^2 / 2 at every point x of the
-    motion, with equality for a motion at rest at x (v_(n-1/2) = -(dt/2) F(x)/m). So the stop:
-    step n reverses the velocities (v_(n+1/2) = -v_(n-1/2): newton takes the nodes back to
-    x_(n-1), the point nearest the peak, with H unchanged), step n+1 sets v = -(dt/2) F/m
-    there (H drops to its least value at that point). Setting v = 0 instead starts each mode
-    from x_(n-1) = x_n, which adds up to (omega dt)^2 / 2 of its energy to H when the mode moves
-    outward; the peaks, found from the energy, catch the stiff modes moving outward, and near
-    the step's bound that pumped them until the net blew up (tests/test_static_nets.py)."""
-
-    def __init__(self, body_ids):
-        self.body_ids = [int(i) for i in body_ids]
-        self.last_J = 0.0
-        self.resets = 0
-        self.stopping = False
-
-    def __call__(self):
-        from yade import O, utils
-        dt = O.dt
-        if self.stopping:                   # at x_(n-1): at rest there, symmetric in time
-            for i in self.body_ids:
-                st = O.bodies[i].state
-                st.vel = O.forces.f(i) * (-0.5 * dt / st.mass)
-                st.angVel = O.forces.t(i) * (-0.5 * dt / st.inertia[0])   # spheres: isotropic
-            self.stopping, self.last_J = False, 0.0
-            return
-        ke = utils.kineticEnergy()
-        if ke < self.last_J:                # newton makes v_(n+1/2) = -v_(n-1/2)
-            for i in self.body_ids:
-                st = O.bodies[i].state
-                st.vel = -st.vel - O.forces.f(i) * (dt / st.mass)
-                st.angVel = -st.angVel - O.forces.t(i) * (dt / st.inertia[0])
-            self.stopping = True
-            self.resets += 1
-        else:
-            self.last_J = ke
-
-
-def scale_masses_for_relaxation(placed, gravity_m_s2):
-    """Dynamic relaxation: give each free node mass and inertia proportional to its own
-    translational and rotational stiffness, so one step suits every node; hold the true
-    weights as permanent forces (gravity then leaves NewtonIntegrator)."""
-    from yade import O, Vector3
-    ids = placed.body_ids
-    free = ~placed.net.anchored
-    local = np.searchsorted(ids, placed.bond_body_ids)
-    k = bond_stiffness_table(placed)
-    arm = 0.5 * placed.initial_length_m
-    k_shear = k[:, 1]
-    k_trans = np.zeros(len(ids))
-    k_rot = np.zeros(len(ids))
-    for end in (0, 1):
-        np.add.at(k_trans, local[:, end], k[:, 0] + 2 * k_shear)
-        np.add.at(k_rot, local[:, end], 2 * (k_shear * arm**2 + k[:, 2]) + k[:, 3])
-    g = np.asarray(gravity_m_s2, float)  # masses below are for a step of order 1 (fictitious) s
-    for n in np.flatnonzero(free):
-        st = O.bodies[int(ids[n])].state
-        O.forces.setPermF(int(ids[n]), Vector3(*(st.mass * g)))
-        st.mass = k_trans[n]
-        st.inertia = Vector3(*([k_rot[n]] * 3))
 
 
 @dataclass
@@ -387,7 +288,7 @@ def _restitution_by_pair(scene, built):
 
 
 def _debris(scene, built):
-    from .debris import DebrisAccounting, add_grains, add_walls
+    from .debris import add_grains, add_walls
     from yade import O
     built.material_ids["debris"] = O.materials.append(yade_material(scene.debris.material, "debris"))
     if scene.walls is not None:
@@ -495,7 +396,7 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s                       # the coupling interval is a number of DEM steps
     if scene.fluid is not None:
-        from .coupled import FluidCoupling, check_centre_porosity, check_interval, interval_steps_for
+        from .engines.coupling import FluidCoupling, check_centre_porosity, check_interval, interval_steps_for
         built.coupling_interval_steps = interval_steps_for(scene, built, built.dt_s)
         check_interval(scene, built, built.dt_s)     # before the solver starts
         check_centre_porosity(scene, built, built.dt_s)
@@ -528,7 +429,7 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
         engines.append(PyRunner(command="_debrisflow_built.static_check()",
                                 iterPeriod=scene.run.static_check_interval_steps, label="static_check"))
     if scene.run.watchdog_interval_steps:
-        from .watchdog import Watchdog
+        from .engines.watchdog import Watchdog
         built.watchdog = Watchdog(built, scene.run.watchdog_interval_steps)
         engines.append(PyRunner(command="_debrisflow_built.watchdog()",
                                 iterPeriod=scene.run.watchdog_interval_steps, label="watchdog"))

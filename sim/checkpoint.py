@@ -17,7 +17,7 @@ import numpy as np
 
 from .clock import cpu_s
 
-STATE_VERSION = 3
+STATE_VERSION = 4
 
 
 def paths(scene, kind="checkpoint"):
@@ -28,35 +28,18 @@ def paths(scene, kind="checkpoint"):
     return base + f".{kind}.yade.bz2", base + f".{kind}.pkl"
 
 
+# the engines and handles that keep state between steps, in the order they are restored
+STATEFUL = ("bond_reader", "breakage", "debris", "coupling", "kinetic_damping", "static_check",
+            "dispatcher")
+
+
 def _python_state(built):
     from yade import O
-    state = {"version": STATE_VERSION, "iter": O.iter, "time_s": O.time, "scene": built.scene.to_json(),
-             "wall_s": built.wall_before_resume_s + (time.time() - built.started_wall),
-             "cpu_s": built.cpu_before_resume_s + (cpu_s() - built.started_cpu_s)}
-    if built.bond_reader is not None:
-        state["intact"] = built.bond_reader.intact.copy()
-        state["bonds_gone"] = list(built.bond_reader.gone)     # broken natively, not yet logged
-    if built.breakage is not None:
-        b = built.breakage
-        state["breakage"] = {"rows": list(b.log.rows), "checks": b.checks, "bond_reads": b.bond_reads,
-                             "last_iter": b._last_iter, "last_u": b._last_u,
-                             "last_sigma": b._last_sigma, "last_tau": b._last_tau}
-    if built.debris is not None:
-        d = built.debris
-        state["debris"] = {"alive": d.alive.copy(), "passed_mass_kg": d.passed_mass_kg,
-                           "passed_count": dict(d.passed_count)}
-    if built.coupling is not None:   # only at an exchange are the solver's fields saved with it
-        at_exchange = O.iter % built.coupling_interval_steps == 0
-        state["coupling"] = built.coupling.checkpoint_state() if at_exchange else None
-    if built.kinetic_damping is not None:   # a stop spans two steps; the peak search, one
-        k = built.kinetic_damping
-        state["kinetic_damping"] = {"last_J": k.last_J, "stopping": k.stopping, "resets": k.resets}
-    if built.static_check is not None:      # rest is two checks in a row
-        state["static_below"] = built.static_check.below
-    if built.dispatcher is not None:
-        state["next_due_s"] = list(built.dispatcher.next_due_s)
-        state["snapshot_counts"] = [getattr(r, "count", None) for r in built.dispatcher.reporters]
-    return state
+    return {"version": STATE_VERSION, "iter": O.iter, "time_s": O.time, "scene": built.scene.to_json(),
+            "wall_s": built.wall_before_resume_s + (time.time() - built.started_wall),
+            "cpu_s": built.cpu_before_resume_s + (cpu_s() - built.started_cpu_s),
+            "parts": {name: getattr(built, name).state() for name in STATEFUL
+                      if getattr(built, name) is not None}}
 
 
 def save_checkpoint(built, kind="checkpoint"):
@@ -115,14 +98,13 @@ def resume(scene, reporters=None):
     """Rebuild the Python handles for ``scene``, then load its checkpoint into ``O``."""
     from yade import O
     from .build import build
-    from .bulk import BodyTable
     from .output import H5Writer
     scene_path, state_path = paths(scene)
     with open(state_path, "rb") as f:
         state = pickle.load(f)
     if state["version"] != STATE_VERSION or state["scene"] != scene.to_json():
         raise ValueError(f"{state_path}: checkpoint of another scene or version; not resumed")
-    if scene.fluid is not None and state.get("coupling") is None:
+    if scene.fluid is not None and state["parts"].get("coupling") is None:
         raise ValueError(f"{state_path}: written between two exchanges: "
                          "a coupled run resumes only from a checkpoint at an exchange")
     h5_path = scene.outputs.h5_path
@@ -140,35 +122,11 @@ def resume(scene, reporters=None):
     built.wall_before_resume_s = state["wall_s"]
     built.resumed_at_s = state["time_s"]
     built.cpu_before_resume_s = state.get("cpu_s", 0.0)
-    if built.bond_reader is not None:
-        reader = built.bond_reader
-        reader.intact = state["intact"]
-        reader.gone = list(state["bonds_gone"])
-        reader.interactions = [O.interactions[int(a), int(b)] if ok else None
-                               for (a, b), ok in zip(built.placed.bond_body_ids, reader.intact)]
-    if built.breakage is not None:
-        b, s = built.breakage, state["breakage"]
-        b.log.rows = s["rows"]
-        b.checks, b.bond_reads = s["checks"], s["bond_reads"]
-        b._last_iter, b._last_u, b._last_sigma, b._last_tau = (s["last_iter"], s["last_u"],
-                                                               s["last_sigma"], s["last_tau"])
-    if built.coupling is not None:
-        built.coupling.restore(state["coupling"])
-        if abs(built.coupling.client.time_s - O.time) > 1e-9 * max(O.time, 1.0):
-            raise ValueError(f"resume: the fluid restarted at t = {built.coupling.client.time_s!r} s, "
-                             f"the DEM checkpoint is at t = {O.time!r} s")
-    if built.debris is not None:
-        d, s = built.debris, state["debris"]
-        d.alive, d.passed_mass_kg, d.passed_count = s["alive"], s["passed_mass_kg"], s["passed_count"]
-        d.table = BodyTable()   # the loaded scene's bodies
-    if built.kinetic_damping is not None:
-        k, s = built.kinetic_damping, state["kinetic_damping"]
-        k.last_J, k.stopping, k.resets = s["last_J"], s["stopping"], s["resets"]
-    if built.static_check is not None:
-        built.static_check.below = state["static_below"]
-    if built.dispatcher is not None:
-        built.dispatcher.next_due_s = state["next_due_s"]
-        for r, count in zip(built.dispatcher.reporters, state["snapshot_counts"]):
-            if count is not None:
-                r.count = count
+    for name in STATEFUL:
+        part = getattr(built, name)
+        if part is not None:
+            part.restore(state["parts"][name])
+    if built.coupling is not None and abs(built.coupling.client.time_s - O.time) > 1e-9 * max(O.time, 1.0):
+        raise ValueError(f"resume: the fluid restarted at t = {built.coupling.client.time_s!r} s, "
+                         f"the DEM checkpoint is at t = {O.time!r} s")
     return built

@@ -120,6 +120,13 @@ class Reporter:
     def finish(self, state, writer):
         """Called once at the end of the run (snapshots, tables)."""
 
+    def state(self):
+        """What the reporter keeps between reports (None: nothing)."""
+        return None
+
+    def restore(self, state):
+        pass
+
 
 class EnergyReporter(Reporter):
     name = "energy"
@@ -211,11 +218,11 @@ class BondForceReporter(Reporter):
         writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
         breakage = state.built.breakage
         if breakage is not None:    # Eq. 22's stresses at the last check, against the strengths
-            u = pb.utilisation(breakage._last_sigma[idx], breakage._last_tau[idx],
+            u = pb.utilisation(breakage.last_sigma_Pa[idx], breakage.last_tau_Pa[idx],
                                placed.sigma_c_Pa[idx], placed.tau_c_Pa[idx])
             writer.append(g, "max_utilisation", float(u.max()) if len(u) else 0.0,
                           "1 (max of sigma/sigma_c, tau/tau_c over intact bonds; 1 breaks)")
-            writer.append(g, "max_sigma_Pa", float(breakage._last_sigma[idx].max()) if len(idx) else 0.0, "Pa")
+            writer.append(g, "max_sigma_Pa", float(breakage.last_sigma_Pa[idx].max()) if len(idx) else 0.0, "Pa")
         writer.set_attr("components", ",".join(COMPONENTS), f"series/{g}")
 
 
@@ -267,6 +274,14 @@ class Dispatcher:
             self.next_due_s[k] = t + self.reporters[k].interval_s
         self.reports += 1
         self.writer.maybe_flush()       # after whole reports only: every series equally long
+
+    def state(self):
+        return {"next_due_s": list(self.next_due_s), "reporters": [r.state() for r in self.reporters]}
+
+    def restore(self, state):
+        self.next_due_s = list(state["next_due_s"])
+        for r, s in zip(self.reporters, state["reporters"]):
+            r.restore(s)
 
     def finish(self):
         state = State(self.built)
@@ -407,6 +422,12 @@ class SnapshotReporter(Reporter):
     def __init__(self, interval_s):
         super().__init__(interval_s)
         self.count = 0
+
+    def state(self):
+        return {"count": self.count}
+
+    def restore(self, state):
+        self.count = state["count"]
 
     def report(self, state, writer):
         built = state.built

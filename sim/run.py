@@ -144,7 +144,7 @@ def run(built, end_time_s=None, progress=True):
     if built.dispatcher is not None:
         built.dispatcher.finish()
         if built.breakage is not None:
-            from barrier_builders.breakage import CRITERIA, LOG_FIELDS
+            from .engines.breakage import CRITERIA, LOG_FIELDS
             built.writer.write_array("tables/break_log", built.breakage.log.as_array(), "see fields",
                                      fields=",".join(LOG_FIELDS), criteria=",".join(CRITERIA))
         built.writer.set_attr("wall_time_s", wall)

@@ -100,7 +100,7 @@ def test_watchdog_stops_a_blowing_up_run_with_a_diagnosis(tmp_path):
     from sim.build import build
     from sim.checkpoint import paths
     from sim.run import run
-    from sim.watchdog import WatchdogError
+    from sim.engines.watchdog import WatchdogError
     net = Barrier(barrier_type="chain", net_params=(("node_count", 6),))
     probe = build(Scene(barrier=net))
     limit = probe.dt_limit_s
@@ -136,7 +136,7 @@ def test_centre_porosity_warns_when_a_crossing_grain_outruns_the_flow(steps, war
     of 2.63e-5 s, 4.7 m/s at 100, against the scene's 10 m/s bound on the flow."""
     import types
     import numpy as np
-    from sim.coupled import check_centre_porosity
+    from sim.engines.coupling import check_centre_porosity
     p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["study"], "preset": "study",
          "fluid": "mixture", "porosity_method": "centre", "coupling_interval_steps": steps}
     scene = debris_impact.scene_from_params(p)

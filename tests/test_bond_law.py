@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("yade")
 
-from barrier_builders.breakage import CRITERIA
+from sim.engines.breakage import CRITERIA
 from barrier_builders.parallel_bond import section
 from base.materials import BondProperties
 from base.scene import Barrier, RunControl, Scene

@@ -110,7 +110,7 @@ def test_automatic_interval_builds_without_a_warning(tmp_path):
     builds without a warning of its own, and the interval check warns at one step more."""
     import types
     import warnings
-    from sim.coupled import check_interval
+    from sim.engines.coupling import check_interval
     scene = mixture_scene(tmp_path, end_time_s=0.1)
     root = os.path.dirname(os.path.dirname(os.path.abspath(debris_impact.__file__)))
     with warnings.catch_warnings(record=True) as caught:
@@ -128,7 +128,7 @@ def test_automatic_interval_builds_without_a_warning(tmp_path):
 def test_automatic_interval_without_drag_is_capped(tmp_path):
     """Drag none has no relaxation time (tau_p = inf): the mixture still builds, exchanging
     every MAX_AUTO_INTERVAL_STEPS for the porosity and buoyancy."""
-    from sim.coupled import MAX_AUTO_INTERVAL_STEPS
+    from sim.engines.coupling import MAX_AUTO_INTERVAL_STEPS
     built = build(mixture_scene(tmp_path, end_time_s=0.1, drag_law="none"))
     assert built.coupling_interval_steps == MAX_AUTO_INTERVAL_STEPS
     built.coupling.stop()

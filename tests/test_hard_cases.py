@@ -519,7 +519,7 @@ def test_longest_coupling_interval_is_stable_and_a_longer_one_refused(tmp_path):
     Energy: the speed stays below twice Stokes' terminal slip (above Koch-Hill's): with
     |r| < 1 the deviation from the terminal slip never exceeds its initial value."""
     from coupling.drag import relaxation_time_s
-    from sim.coupled import shortest_relaxation_time_s
+    from sim.engines.coupling import shortest_relaxation_time_s
     from base.validate import ParameterError
     scene = settling_scene(tmp_path)
     dry = build(dataclasses.replace(scene, fluid=None, coupling=None,

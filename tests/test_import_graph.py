@@ -94,7 +94,7 @@ def test_the_graph_is_read():
     assert "base.validate" in g["base.scene"]
     assert "base.validate" in g["sim.packing"]          # from base.validate import ...
     assert "sim.reporters" in g["sim.build"]            # from . import reporters as rep
-    assert any(m.startswith("coupling") for m in g["sim.coupled"])
+    assert any(m.startswith("coupling") for m in g["sim.engines.coupling"])
 
 
 def test_imports_go_down_the_floors():

@@ -184,7 +184,7 @@ class FluidCoupling:
         self.u_f = np.zeros((n, 3))
         self.alpha = np.asarray(self.case_alpha(), float)
         self.grad_p = np.zeros((n, 3))
-        self.state = None
+        self.fluid = None         # the solver's answer at the last exchange (FluidState)
         self.last = None          # the last ExchangeResult
         self.last_ids = np.zeros(0, dtype=np.int64)
         self.error = None
@@ -193,8 +193,12 @@ class FluidCoupling:
         self.wall = {"gather_s": 0.0, "exchange_s": 0.0, "fluid_s": 0.0}
         self.write_fields_at_iter = None    # the exchange that ends there writes the fluid's fields
 
-    def checkpoint_state(self):
-        """What the next exchange needs besides the solver's fields (written at the same time)."""
+    def state(self):
+        """What the next exchange needs besides the solver's fields (written at the same time);
+        None between two exchanges, where the solver's fields are not saved."""
+        from yade import O
+        if O.iter % self.built.coupling_interval_steps:
+            return None
         return {"u_f": self.u_f, "alpha": self.alpha, "grad_p": self.grad_p,
                 "exchanges": self.exchanges, "wall": dict(self.wall),
                 "initial_water_m3": self.initial_water_m3}
@@ -240,7 +244,7 @@ class FluidCoupling:
             if self.exchanges == 0:     # the solver starts from these eps_f and the case's alpha
                 self.initial_water_m3 = float(np.sum(self.alpha * ex.eps_f) * self.mesh.cell_volume_m3)
             write = self.write_fields_at_iter == O.iter + self.built.coupling_interval_steps
-            self.state = self.client.step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
+            self.fluid = self.client.step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
                                           ex.u_s_m_s, set_epsf=self.exchanges == 0, write=write)
             t3 = time.perf_counter()
             force = ex.drag_N + ex.buoyancy_N
@@ -250,7 +254,7 @@ class FluidCoupling:
             for i in np.setdiff1d(self.last_ids, ids):   # removed grains keep no force
                 if bodies[int(i)] is not None:
                     O.forces.setPermF(int(i), Vector3(0, 0, 0))
-            self.u_f, self.alpha, self.grad_p = self.state.U, self.state.alpha, self.state.gradp
+            self.u_f, self.alpha, self.grad_p = self.fluid.U, self.fluid.alpha, self.fluid.gradp
             self.last, self.last_ids = ex, ids
             self.exchanges += 1
             t4 = time.perf_counter()
@@ -273,9 +277,9 @@ class FluidCoupling:
 
     def water_volumes_m3(self, barrier_x_m):
         """(upstream of x, downstream of x) water volume: sum alpha eps_f V over cells."""
-        if self.state is None or self.last is None:
+        if self.fluid is None or self.last is None:
             return math.nan, math.nan
-        water = self.state.alpha * self.last.eps_f * self.mesh.cell_volume_m3
+        water = self.fluid.alpha * self.last.eps_f * self.mesh.cell_volume_m3
         x = self.client.centres[:, 0]
         return float(water[x < barrier_x_m].sum()), float(water[x >= barrier_x_m].sum())
 

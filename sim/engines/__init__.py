@@ -1,0 +1,12 @@
+"""The engines a scene adds beside YADE's own (each a PyRunner by label, ``sim.build``):
+
+    breakage.BondBreakage        Eq. 22's combined criterion at an adaptive interval
+    relaxation.KineticDamping    dynamic relaxation's stops at kinetic-energy peaks
+    relaxation.StaticCheck       pauses the run once it is at rest
+    removal.DebrisAccounting     grains leaving through F3 / F4, the mass accounting
+    coupling.FluidCoupling       the exchange with the OpenFOAM solver
+    watchdog.Watchdog            stops a run going wrong, naming what, where and when
+
+An engine that keeps state between steps gives it as ``state()`` (picklable) and takes it
+back with ``restore(state)``; ``sim.checkpoint`` saves and restores them through these alone.
+"""
