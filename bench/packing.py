@@ -6,6 +6,7 @@ near the jamming density).
     /usr/bin/python3 -m bench.packing      -> bench/packing_results.json
 """
 import json
+import os
 import pathlib
 import time
 
@@ -33,7 +34,7 @@ def main():
         rows.append(point(*case))
         print(rows[-1], flush=True)
     out = pathlib.Path(__file__).with_name("packing_results.json")
-    out.write_text(json.dumps({"rows": rows}, indent=2))
+    out.write_text(json.dumps({"rows": rows, "load_average_1_5_15": os.getloadavg()}, indent=2))
 
 
 if __name__ == "__main__":
