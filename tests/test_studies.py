@@ -282,7 +282,7 @@ def test_regenerate_picks_the_table_the_files_belong_to(group1_smoke, tmp_path, 
     ((7, 13), (3, 3), "cannot be evaluated"),                       # no intact run
 ])
 def test_strength_transition_verdict(strengths, broken, verdict):
-    from studies.summarize import strength_transition_verdict
+    from studies.claims import strength_transition_verdict
     assert strength_transition_verdict(strengths, broken).startswith(verdict)
 
 

@@ -1,0 +1,257 @@
+"""The paper's trends as claims with verdict rules: pure functions of the runs' metrics (no
+figures, no files). Each study kind's claims take the runs done (dicts with ``p``, the table
+row, and ``m``, ``studies.runs.metrics``) and how many the table has; a verdict on fewer runs
+says so. The paper's numbers the rules use are in ``PAPER``, once."""
+import math
+
+import numpy as np
+
+from .formatting import fmt
+
+HOLDS, FAILS, NA = "holds", "does not hold", "cannot be evaluated"
+
+# the paper's numbers (SPEC "Trends", Table 3, Fig. 8b) that the verdicts test against
+PAPER = {
+    "threshold_solid_fraction": 0.5508,         # Group II: growth levels off above ~55 %
+    "strength_transition_MPa": 19.0,            # breakage disappears above ~19 MPa ...
+    "strength_transition_window_MPa": 2.0,      # ... judged within this much
+    "strength_transition_stiffness_N_m3": 4e8,  # ... at 400 MN/m
+    "retained_percent": {"I": 91.82, "II": 92.24, "III": 96.84},   # phi 23.73 %, H2 1.06 m, 35 deg
+}
+THRESHOLD_PHI = PAPER["threshold_solid_fraction"]
+LINEAR_R2_MIN = 0.9      # "about linear": the least-squares fit explains 90 % of the variance
+
+
+class Claim:
+    def __init__(self, text, numbers, verdict, rule):
+        self.text, self.numbers, self.verdict, self.rule = text, numbers, verdict, rule
+
+    def md(self):
+        return f"- **{self.text}** — {self.numbers}. Rule: {self.rule}. **{self.verdict}**."
+
+
+def strictly_increasing(values):
+    v = np.asarray(values, dtype=float)
+    return bool(len(v) >= 2 and np.all(np.diff(v) > 0))
+
+
+def on_fewer(verdict, n, expected_n):
+    return verdict + (f" (on {n} of {expected_n} runs)" if n < expected_n else "")
+
+
+def series_claim(text, xs, ys, xunit, yunit, expected_n, rule="strictly increasing over the runs present"):
+    pairs = [(x, y) for x, y in zip(xs, ys) if np.isfinite(y)]
+    numbers = f"{', '.join(fmt(x) for x, _ in pairs)} {xunit}: {', '.join(fmt(y) for _, y in pairs)} {yunit}"
+    if len(pairs) < 2:
+        return Claim(text, numbers or "no runs", f"{NA} (fewer than 2 runs)", rule)
+    verdict = HOLDS if strictly_increasing([y for _, y in pairs]) else FAILS
+    return Claim(text, numbers, on_fewer(verdict, len(pairs), expected_n), rule)
+
+
+def linear_fit(x, y):
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    a, b = np.polyfit(x, y, 1)
+    ss_res = float(np.sum((y - (a * x + b)) ** 2))
+    ss_tot = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - ss_res / ss_tot if ss_tot > 0 else float("nan")
+    return a, b, r2
+
+
+def velocity_force_fit(done):
+    """(max mean flow velocities, peak forces, finite mask, fit or None) of Group I's runs."""
+    v = np.array([r["m"]["max_mean_velocity_x_m_s"] for r in done])
+    f = np.array([r["m"]["peak_impact_N"] for r in done])
+    ok = np.isfinite(v) & np.isfinite(f)
+    fit = linear_fit(v[ok], f[ok]) if ok.sum() >= 2 and np.ptp(v[ok]) > 0 else None
+    return v, f, ok, fit
+
+
+def slope_claims(done, expected_n):
+    done = sorted(done, key=lambda r: r["p"]["slope_deg"])
+    th = [r["p"]["slope_deg"] for r in done]
+    claims = [
+        series_claim("Peak impact force grows with slope angle (20-35 deg)", th,
+                     [r["m"]["peak_impact_N"] for r in done], "deg", "N", expected_n),
+        series_claim("Stationary impact force grows with slope angle (20-35 deg)", th,
+                     [r["m"]["stationary_impact_N"] for r in done], "deg", "N", expected_n),
+    ]
+    v, f, ok, fit = velocity_force_fit(done)
+    rule = (f"linear least-squares fit of peak force on max flow velocity; holds if R^2 >= "
+            f"{LINEAR_R2_MIN:g} (needs >= 3 runs)")
+    text = "Peak force grows about linearly with the maximum flow velocity"
+    if fit is None or ok.sum() < 3:
+        claims.append(Claim(text, f"{int(ok.sum())} runs", f"{NA} (fewer than 3 runs)", rule))
+    else:
+        nums = (f"v = {', '.join(fmt(x) for x in v[ok])} m/s, F = {', '.join(fmt(x) for x in f[ok])} N; "
+                f"slope {fit[0]:.4g} N s/m, R^2 = {fit[2]:.3f}")
+        verdict = HOLDS if fit[0] > 0 and fit[2] >= LINEAR_R2_MIN else FAILS
+        claims.append(Claim(text, nums, on_fewer(verdict, int(ok.sum()), expected_n), rule))
+    return claims
+
+
+def growth_then_level(phis, vals):
+    """(verdict, rule) for "grows with phi up to ~55 %, then levels off"."""
+    rule = ("below the threshold (phi <= 55.08 %) the values rise with phi (Spearman rank correlation "
+            ">= 0.8), and above it (55.08 -> 60.41 %) the slope dv/dphi is less than half the mean "
+            "slope below it (v(55.08 %) - v(lowest phi)) / (55.08 % - lowest phi)")
+    phis, vals = np.asarray(phis, float), np.asarray(vals, float)
+    ok = np.isfinite(vals)
+    phis, vals = phis[ok], vals[ok]
+    below = phis <= THRESHOLD_PHI + 1e-9
+    if below.sum() < 3 or not np.any(np.isclose(phis, THRESHOLD_PHI)) or not np.any(phis > THRESHOLD_PHI + 1e-9):
+        return f"{NA} (needs >= 3 runs up to 55.08 % including it, and one above)", rule
+    from_rank = lambda a: np.argsort(np.argsort(a))  # noqa: E731
+    rho = float(np.corrcoef(from_rank(phis[below]), from_rank(vals[below]))[0, 1])
+    i_t = int(np.flatnonzero(np.isclose(phis, THRESHOLD_PHI))[0])
+    lo = int(np.argmin(np.where(below, phis, np.inf)))
+    slope_below = (vals[i_t] - vals[lo]) / (phis[i_t] - phis[lo])
+    above = np.flatnonzero(phis > THRESHOLD_PHI + 1e-9)
+    j = int(above[np.argmax(phis[above])])
+    slope_above = (vals[j] - vals[i_t]) / (phis[j] - phis[i_t])
+    grows = rho >= 0.8
+    levels = slope_below > 0 and abs(slope_above) < 0.5 * slope_below
+    verdict = HOLDS if grows and levels else FAILS
+    return (f"{verdict} (Spearman below {rho:.2f}; slope below {slope_below:.3g}, above {slope_above:.3g} per unit phi)",
+            rule)
+
+
+def by_fluid(done):
+    out = {}
+    for r in sorted(done, key=lambda r: r["p"]["solid_fraction"]):
+        out.setdefault(r["p"]["fluid"], []).append(r)
+    return out
+
+
+def solid_fraction_claims(done, expected_n):
+    claims = []
+    for fluid, rs in by_fluid(done).items():
+        phi = [r["p"]["solid_fraction"] for r in rs]
+        for what, key in (("Normalised peak force", "peak_norm"), ("Retained mass", "retained_fraction")):
+            vals = [r["m"]["peak_impact_N"] / r["m"]["F_T_N"] if key == "peak_norm" else r["m"][key] for r in rs]
+            verdict, rule = growth_then_level(phi, vals)
+            nums = ", ".join(f"{100 * p:.2f} %: {fmt(v, 3)}" for p, v in zip(phi, vals))
+            if key == "peak_norm" and fluid == "mixture":
+                old = [r["m"]["peak_impact_N"] / r["m"]["F_T_grains_N"] for r in rs]
+                nums += (" (F_T = m_T g sin theta, m_T grains plus water; over the grains' F_T alone: "
+                         + ", ".join(f"{100 * p:.2f} %: {fmt(v, 3)}" for p, v in zip(phi, old)) + ")")
+            claims.append(Claim(f"{what} ({fluid}) grows with solid fraction up to ~55 %, then levels off",
+                                nums, verdict, rule))
+    pairs = {}
+    for r in done:
+        pairs.setdefault(round(r["p"]["solid_fraction"], 6), {})[r["p"]["fluid"]] = r
+    twins = [(phi, d["mixture"], d["dry"]) for phi, d in sorted(pairs.items()) if "mixture" in d and "dry" in d]
+    for text, key, sign in (("A mixture's peak force exceeds its dry twin's", "peak_impact_N", 1),
+                            ("A mixture's retained mass is lower than its dry twin's", "retained_fraction", -1)):
+        rule = "mixture vs dry at every solid fraction where both ran; holds if it is so at all of them"
+        if not twins:
+            claims.append(Claim(text, "no mixture/dry pair ran", f"{NA} (no pair)", rule))
+            continue
+        nums = "; ".join(f"{100 * phi:.2f} %: mixture {fmt(m['m'][key])} vs dry {fmt(d['m'][key])}" for phi, m, d in twins)
+        ok = [sign * (m["m"][key] - d["m"][key]) > 0 for _, m, d in twins]
+        verdict = HOLDS if all(ok) else f"{FAILS} ({sum(ok)} of {len(ok)} pairs)"
+        claims.append(Claim(text, nums, verdict, rule))
+    return claims
+
+
+def strength_transition_verdict(strengths_MPa, broken_bonds):
+    """Verdict on "breakage disappears above about 19 MPa" (rule in failure_strength_claims)."""
+    centre, window = PAPER["strength_transition_MPa"], PAPER["strength_transition_window_MPa"]
+    lo, hi = centre - window, centre + window
+    broke = [x for x, n in zip(strengths_MPa, broken_bonds) if n > 0]
+    if not broke:
+        return f"{FAILS} (no run broke, down to {min(strengths_MPa):g} MPa)"
+    s_b = max(broke)
+    above = [x for x in strengths_MPa if x > s_b]
+    s_0 = min(above) if above else math.inf
+    if s_b >= hi or s_0 < lo:
+        verdict = FAILS
+    elif s_b >= lo and s_0 <= hi:
+        verdict = HOLDS
+    else:
+        verdict = f"{NA} (runs too far apart)" if above else f"{NA} (no intact run above it)"
+    return verdict + (f" (last breaking strength {s_b:g} MPa, intact from {s_0:g} MPa)" if above
+                      else f" (every run up to {max(strengths_MPa):g} MPa broke)")
+
+
+def failure_strength_claims(done, expected_n):
+    rs = sorted(done, key=lambda r: r["p"]["bond_strength_Pa"])
+    s = [r["p"]["bond_strength_Pa"] / 1e6 for r in rs]
+    rule = ("the largest strength at which some bond broke, s_b, and the next strength run, s_0 (intact, "
+            "as every run above s_b): the transition lies in (s_b, s_0]; holds if that bracket lies within "
+            "17-21 MPa (s_b >= 17 and s_0 <= 21 MPa: within 2 MPa of 19 MPa), does not hold if it lies "
+            "outside (s_0 < 17 or s_b >= 21 MPa), else the runs are too far apart to decide")
+    k = {r["p"]["bond_k_n_per_area_N_m3"] for r in rs}
+    text = "Breakage disappears above a bond strength of about 19 MPa at 400 MN/m stiffness"
+    nums = ", ".join(f"{x:g} MPa: {r['m']['broken_bonds']}" for x, r in zip(s, rs)) + " broken bonds"
+    sig = [r["m"].get("max_sigma_Pa", np.nan) for r in rs]
+    if np.any(np.isfinite(sig)):
+        nums += (f"; the largest bond stress of Eq. 22 reached {np.nanmax(sig) / 1e6:.3g} MPa "
+                 f"(largest utilisation {np.nanmax([r['m'].get('max_utilisation', np.nan) for r in rs]):.3g})")
+    if len(rs) < 2:
+        return [Claim(text, nums or "no runs", f"{NA} (fewer than 2 runs)", rule)]
+    verdict = on_fewer(strength_transition_verdict(s, [r["m"]["broken_bonds"] for r in rs]), len(rs), expected_n)
+    if k != {PAPER["strength_transition_stiffness_N_m3"]}:
+        verdict += f" (stiffness {sorted(k)}, not 4e8 only)"
+    return [Claim(text, nums, verdict, rule)]
+
+
+def failure_stiffness_claims(done, expected_n):
+    return [Claim("(No trend of SPEC's list is about the bond stiffness)", "runs reported in the table above",
+                  "not applicable", "none")]
+
+
+def components_of(run):
+    return [c for c in str(run["bonds_attrs"].get("components", "")).split(",") if c]
+
+
+BARRIER_ORDER = {"I": 0, "II": 1, "III": 2}
+
+
+def barrier_types_claims(done, expected_n):
+    rs = sorted(done, key=lambda r: BARRIER_ORDER.get(r["p"]["barrier_type"], 9))
+    types = [r["p"]["barrier_type"] for r in rs]
+    rule_dec = "strictly decreasing from Barrier I to II to III over the runs present"
+
+    def decreasing(text, key, unit):
+        vals = [r["m"][key] for r in rs]
+        nums = ", ".join(f"{t}: {fmt(v)} {unit}" for t, v in zip(types, vals))
+        if len(rs) < 2:
+            return Claim(text, nums or "no runs", f"{NA} (fewer than 2 runs)", rule_dec)
+        verdict = HOLDS if strictly_increasing(-np.asarray(vals, float)) else FAILS
+        return Claim(text, nums, on_fewer(verdict, len(rs), expected_n), rule_dec)
+
+    claims = [decreasing("Double twists and cables reduce deformation (max elongation)", "max_elongation_m", "m"),
+              decreasing("Double twists and cables reduce the peak impact force", "peak_impact_N", "N")]
+    three = [r for r in rs if r["p"]["barrier_type"] == "III"]
+    rule = "Barrier III: the peak over time of the mean force per bond, per component; holds if the cable's is the largest"
+    if not three:
+        claims.append(Claim("Cables carry the largest average force per bond", "no Barrier III run", f"{NA}", rule))
+        claims.append(Claim("The lower cable peaks first", "no Barrier III run", f"{NA}", "peak times of the cables"))
+    else:
+        m = three[0]["m"]
+        per = {c: m.get(f"max_mean_force_per_bond_{c}_N", np.nan) for c in components_of(three[0]["run"])}
+        per = {c: v for c, v in per.items() if np.isfinite(v)}
+        nums = ", ".join(f"{c}: {fmt(v)} N" for c, v in per.items())
+        verdict = (HOLDS if per and max(per, key=per.get) == "cable" else FAILS) if "cable" in per else f"{NA} (no cable series)"
+        claims.append(Claim("Cables carry the largest average force per bond", nums, verdict, rule))
+        tk = sorted((k for k in m if k.startswith("t_peak_cable_")), key=lambda k: int(k.split("_")[3]))
+        times = [m[k] for k in tk]
+        nums = ", ".join(f"cable No. {k.split('_')[3]}: {fmt(t)} s" for k, t in zip(tk, times))
+        rule = "time of each cable's peak force, cables numbered from the bottom; holds if No. 1 peaks strictly before every other"
+        if len(times) < 2:
+            claims.append(Claim("The lower cable peaks first", nums or "no cable series", f"{NA}", rule))
+        else:
+            claims.append(Claim("The lower cable peaks first", nums,
+                                HOLDS if all(times[0] < t for t in times[1:]) else FAILS, rule))
+    paper = PAPER["retained_percent"]
+    nums = ", ".join(f"{t}: {fmt(100 * r['m']['retained_fraction'])} % (paper {paper.get(t, 'n/a')} %)" for t, r in zip(types, rs))
+    claims.append(Claim("Retained mass rises from Barrier I to III (SPEC's measured numbers, Fig. 8b: not in its "
+                        "trend list)", nums,
+                        (HOLDS if strictly_increasing([r["m"]["retained_fraction"] for r in rs]) else FAILS)
+                        if len(rs) >= 2 else f"{NA} (fewer than 2 runs)", "strictly increasing from I to III"))
+    return claims
+
+
+def cables_claims(done, expected_n):
+    return [Claim("(No trend of SPEC's list is about the Group III load test)", "see fig11_cable_profiles.png",
+                  "not applicable", "none")]
