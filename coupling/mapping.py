@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from base.grid import BoxCells
 from base.validate import ParameterError, check_int, positive
 
 
@@ -17,7 +18,7 @@ class MappingError(RuntimeError):
 
 
 @dataclass(frozen=True)
-class BoxMesh:
+class BoxMesh(BoxCells):
     """A structured box mesh: size_m (Lx, Ly, Lz), n_cells_xyz (nx, ny, nz), origin_m."""
     size_m: tuple
     n_cells_xyz: tuple
@@ -36,20 +37,6 @@ class BoxMesh:
     def from_case(cls, case):
         """The mesh of a fluid.FluidCase (its box starts at the origin)."""
         return cls(tuple(case.size_m), tuple(case.n_cells_xyz))
-
-    @property
-    def n_cells(self):
-        nx, ny, nz = self.n_cells_xyz
-        return nx * ny * nz
-
-    @property
-    def cell_size_m(self):
-        return tuple(L / n for L, n in zip(self.size_m, self.n_cells_xyz))
-
-    @property
-    def cell_volume_m3(self):
-        dx, dy, dz = self.cell_size_m
-        return dx * dy * dz
 
     def flat_index(self, ijk):
         """id = i + nx (j + ny k) for integer triples ijk (..., 3)."""

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from base.fluid import FluidSpec
+from base.grid import BoxCells
 from base.validate import ParameterError, check_choice, check_int, positive
 
 from .foam import run_foam
@@ -57,7 +58,7 @@ class Patch:
 
 
 @dataclass(frozen=True)
-class FluidCase:
+class FluidCase(BoxCells):
     """A written case: where it is and what its mesh is."""
     path: Path
     size_m: tuple
@@ -65,15 +66,6 @@ class FluidCase:
     gravity_m_s2: tuple
     fluid: FluidSpec
     patches: dict = field(default_factory=dict)
-
-    @property
-    def n_cells(self):
-        nx, ny, nz = self.n_cells_xyz
-        return nx * ny * nz
-
-    @property
-    def cell_size_m(self):
-        return tuple(L / n for L, n in zip(self.size_m, self.n_cells_xyz))
 
     @property
     def closed(self):

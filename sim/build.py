@@ -16,7 +16,6 @@ A net with ``barrier.settle_unbalanced_ratio`` > 0 first settles alone under gra
 """
 import math
 import os
-import shutil
 import tempfile
 import time
 import warnings
@@ -36,7 +35,7 @@ from .contacts import yade_material
 from .engines.breakage import BondBreakage
 from .engines.relaxation import KineticDamping, StaticCheck, scale_masses_for_relaxation
 from .engines.removal import DebrisAccounting
-from .output import H5Writer
+from .output import H5Writer, check_free_space, check_output_folder
 from .timestep import bond_critical_dt
 
 
@@ -317,45 +316,6 @@ def debris_dt_limit(scene, built):
     return min(limits)
 
 
-def _check_output_folder(scene):
-    """Refuse an output folder that is missing or not writable before anything is built."""
-    if not scene.outputs.h5_path:
-        return
-    folder = os.path.dirname(os.path.abspath(scene.outputs.h5_path))
-    if not os.path.isdir(folder) or not os.access(folder, os.W_OK | os.X_OK):
-        raise ParameterError(f"outputs.h5_path={scene.outputs.h5_path!r}: the folder {folder!r} "
-                             "does not exist or is not writable")
-
-
-# what a run writes, upper bounds: a report's series rows (all reporters of a barrier scene
-# with debris and fluid write about 40 values), a snapshot's per-body arrays, a checkpoint
-BYTES_PER_REPORT = 100 * 8
-BYTES_PER_BODY_SNAPSHOT = 10 * 8
-BYTES_PER_BODY_CHECKPOINT = 2000
-
-
-def expected_output_bytes(scene, bodies):
-    """An upper estimate of the HDF5 file and checkpoints a run will write."""
-    reports = scene.run.end_time_s / scene.outputs.report_interval_s
-    snapshots = 1 + (scene.run.end_time_s / scene.outputs.snapshot_interval_s
-                     if scene.outputs.snapshot_interval_s > 0 else 0)
-    checkpoints = 2 if scene.run.checkpoint_interval_s > 0 else 1     # the old one is replaced
-    return (reports * BYTES_PER_REPORT + snapshots * bodies * BYTES_PER_BODY_SNAPSHOT
-            + checkpoints * bodies * BYTES_PER_BODY_CHECKPOINT)
-
-
-def _check_free_space(scene, bodies):
-    """Refuse a run whose output will not fit on its disk (known before the first step)."""
-    folder = os.path.dirname(os.path.abspath(scene.outputs.h5_path))
-    need = expected_output_bytes(scene, bodies)
-    free = shutil.disk_usage(folder).free
-    if free < need:
-        raise ParameterError(f"outputs.h5_path={scene.outputs.h5_path!r}: {free / 1e6:.3g} MB free in "
-                             f"{folder!r}, the run writes up to about {need / 1e6:.3g} MB "
-                             f"({bodies} bodies, {scene.run.end_time_s:g} s reported every "
-                             f"{scene.outputs.report_interval_s:g} s)")
-
-
 def build(scene, reporters=None, fluid_restart_s=None, settle=True):
     """Reset ``O`` and fill it from ``scene``; return the Built handles. ``fluid_restart_s``
     (``sim.checkpoint.resume``): the fluid continues from its fields saved at that time.
@@ -363,7 +323,7 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
     from yade import (O, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, InsertionSortCollider,
                       NewtonIntegrator, PyRunner)
     import __main__
-    _check_output_folder(scene)
+    check_output_folder(scene)
     O.reset()
     built = Built(scene=scene, started_wall=time.time(), started_cpu_s=cpu_s())
     built.interaction_loop = _interaction_loop(scene)
@@ -407,7 +367,7 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
                                 iterPeriod=built.coupling_interval_steps, initRun=True,
                                 label="fluid_coupling"))  # at step 0 too: no interval without fluid
     if scene.outputs.h5_path:
-        _check_free_space(scene, len(O.bodies))
+        check_free_space(scene, len(O.bodies))
         built.writer = H5Writer(scene.outputs.h5_path, scene.to_json(), scene.outputs.flush_interval_wall_s)
         built.writer.set_attr("dt_s", built.dt_s)
         built.writer.set_attr("dt_limit_s", built.dt_limit_s)

@@ -6,11 +6,15 @@ attribute; snapshots under ``/snapshots/<index>/``; tables such as the break log
 (``flush_interval_wall_s``), at checkpoints, on SIGTERM and at the end; the file is closed
 between writes, so a killed run loses at most the reports of one flush interval.
 """
+import os
 import platform
+import shutil
 import time
 
 import h5py
 import numpy as np
+
+from base.validate import ParameterError
 
 
 def software_versions():
@@ -141,3 +145,42 @@ class H5Writer:
             if self.error is None:
                 self.flush()
             self.closed = True
+
+
+def check_output_folder(scene):
+    """Refuse an output folder that is missing or not writable before anything is built."""
+    if not scene.outputs.h5_path:
+        return
+    folder = os.path.dirname(os.path.abspath(scene.outputs.h5_path))
+    if not os.path.isdir(folder) or not os.access(folder, os.W_OK | os.X_OK):
+        raise ParameterError(f"outputs.h5_path={scene.outputs.h5_path!r}: the folder {folder!r} "
+                             "does not exist or is not writable")
+
+
+# what a run writes, upper bounds: a report's series rows (all reporters of a barrier scene
+# with debris and fluid write about 40 values), a snapshot's per-body arrays, a checkpoint
+BYTES_PER_REPORT = 100 * 8
+BYTES_PER_BODY_SNAPSHOT = 10 * 8
+BYTES_PER_BODY_CHECKPOINT = 2000
+
+
+def expected_output_bytes(scene, bodies):
+    """An upper estimate of the HDF5 file and checkpoints a run will write."""
+    reports = scene.run.end_time_s / scene.outputs.report_interval_s
+    snapshots = 1 + (scene.run.end_time_s / scene.outputs.snapshot_interval_s
+                     if scene.outputs.snapshot_interval_s > 0 else 0)
+    checkpoints = 2 if scene.run.checkpoint_interval_s > 0 else 1     # the old one is replaced
+    return (reports * BYTES_PER_REPORT + snapshots * bodies * BYTES_PER_BODY_SNAPSHOT
+            + checkpoints * bodies * BYTES_PER_BODY_CHECKPOINT)
+
+
+def check_free_space(scene, bodies):
+    """Refuse a run whose output will not fit on its disk (known before the first step)."""
+    folder = os.path.dirname(os.path.abspath(scene.outputs.h5_path))
+    need = expected_output_bytes(scene, bodies)
+    free = shutil.disk_usage(folder).free
+    if free < need:
+        raise ParameterError(f"outputs.h5_path={scene.outputs.h5_path!r}: {free / 1e6:.3g} MB free in "
+                             f"{folder!r}, the run writes up to about {need / 1e6:.3g} MB "
+                             f"({bodies} bodies, {scene.run.end_time_s:g} s reported every "
+                             f"{scene.outputs.report_interval_s:g} s)")
