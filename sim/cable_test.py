@@ -92,10 +92,10 @@ def write_profiles(writer, placed, positions_m):
 class CableProfileReporter(Reporter):
     """At the end of the run, every cable's out-of-plane displacement profile."""
     name = "cable_profiles"
-    needs = ("node_positions_m",)
+    needs = ("node_positions_m", "placed")
 
     def report(self, state, writer):
         """Profiles are an end-of-run result only."""
 
     def finish(self, state, writer):
-        write_profiles(writer, state.built.placed, state.node_positions_m)
+        write_profiles(writer, state.placed, state.node_positions_m)

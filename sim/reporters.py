@@ -3,8 +3,9 @@
 A reporter declares what it ``needs`` (quantities of ``State``) and its ``interval_s``; the
 dispatcher, run by the PyRunner labelled ``reporters``, builds one lazily-filled ``State``
 when any reporter is due and hands each due reporter a view of it holding only the time,
-the step, the built scene and what that reporter needs. A quantity is read from YADE once
-per report step, and only if a due reporter reads it; reading an undeclared one raises.
+the step and what that reporter needs: the scene's description and its placed net are
+quantities too. A quantity is read once per report step, and only if a due reporter reads
+it; reading an undeclared one raises.
 """
 import numpy as np
 
@@ -36,6 +37,54 @@ class State:
 
     def view(self, reporter):
         return StateView(self, reporter)
+
+    def _read_scene(self):
+        return self._built.scene
+
+    def _read_placed(self):
+        """The placed net (``barrier_builders.place.PlacedNet``): its bodies and bonds."""
+        return self._built.placed
+
+    def _read_grain_radii_m(self):
+        return self._built.debris_radii_m
+
+    def _read_bond_stresses_Pa(self):
+        """(sigma, tau) of Eq. 22 per bond at the breakage check's last run; None without one."""
+        b = self._built.breakage
+        return None if b is None else (b.last_sigma_Pa, b.last_tau_Pa)
+
+    def _read_fluid_forces_on_nodes_N(self):
+        """(N, 3) drag and buoyancy the fluid puts on the nodes (held from the last exchange);
+        None in a dry scene."""
+        c = self._built.coupling
+        return None if c is None else c.fluid_forces_on_nodes_N()
+
+    def _read_debris_split_kg(self):
+        """(retained, in flight, passed) grain masses; retained: upstream of the barrier's
+        installed line (``installed_line_x_m``)."""
+        return self._built.debris.split(installed_line_x_m(self._built.placed))
+
+    def _read_debris_masses_kg(self):
+        """(mass of every grain, the initial total)."""
+        acc = self._built.debris
+        return acc.masses, acc.initial_mass_kg
+
+    def _read_initial_water_m3(self):
+        """The block's pore water as the first exchange filled it; 0 in a dry scene."""
+        c = self._built.coupling
+        return c.initial_water_m3 if c is not None else 0.0
+
+    def _read_water_volumes_m3(self):
+        """(upstream, downstream) of the barrier line."""
+        return self._built.coupling.water_volumes_m3(self._built.scene.channel.barrier_x_m)
+
+    def _read_exchange_counts(self):
+        """(clamped cells, bodies outside the mesh) at the last exchange."""
+        last = self._built.coupling.last
+        return (last.n_clamped, last.n_outside) if last is not None else (0, 0)
+
+    def _read_coupling_wall_s(self):
+        return dict(self._built.coupling.wall)
 
     def _read_kinetic_energy_J(self):
         from yade import utils
@@ -91,12 +140,12 @@ class State:
 
 
 class StateView:
-    """What one reporter sees of a State: ``time_s``, ``iter``, ``built`` and its ``needs``."""
+    """What one reporter sees of a State: ``time_s``, ``iter`` and its ``needs``."""
 
     def __init__(self, state, reporter):
         self._state = state
         self._reporter = reporter
-        self.time_s, self.iter, self.built = state.time_s, state.iter, state._built
+        self.time_s, self.iter = state.time_s, state.iter
 
     def __getattr__(self, key):
         if key.startswith("_"):
@@ -185,10 +234,10 @@ class BondForceReporter(Reporter):
     forces, per component, the largest bond force with its component and position, and the
     broken-bond count."""
     name = "bonds"
-    needs = ("bond_forces", "node_positions_m")
+    needs = ("bond_forces", "node_positions_m", "placed", "bond_stresses_Pa")
 
     def report(self, state, writer):
-        placed = state.built.placed
+        placed = state.placed
         idx, f_n, vec = state.bond_forces
         magnitude = np.linalg.norm(vec, axis=1)
         ends = np.searchsorted(placed.body_ids, placed.bond_body_ids[idx])
@@ -216,20 +265,20 @@ class BondForceReporter(Reporter):
         mid = placed.net.bond_midpoints_m()[idx[k]] if k >= 0 else np.full(3, np.nan)
         writer.append(g, "max_bond_position_m", mid, "m")
         writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
-        breakage = state.built.breakage
-        if breakage is not None:    # Eq. 22's stresses at the last check, against the strengths
-            u = pb.utilisation(breakage.last_sigma_Pa[idx], breakage.last_tau_Pa[idx],
-                               placed.sigma_c_Pa[idx], placed.tau_c_Pa[idx])
+        stresses = state.bond_stresses_Pa
+        if stresses is not None:    # Eq. 22's stresses at the last check, against the strengths
+            sigma, tau = stresses
+            u = pb.utilisation(sigma[idx], tau[idx], placed.sigma_c_Pa[idx], placed.tau_c_Pa[idx])
             writer.append(g, "max_utilisation", float(u.max()) if len(u) else 0.0,
                           "1 (max of sigma/sigma_c, tau/tau_c over intact bonds; 1 breaks)")
-            writer.append(g, "max_sigma_Pa", float(breakage.last_sigma_Pa[idx].max()) if len(idx) else 0.0, "Pa")
+            writer.append(g, "max_sigma_Pa", float(sigma[idx].max()) if len(idx) else 0.0, "Pa")
         writer.set_attr("components", ",".join(COMPONENTS), f"series/{g}")
 
 
 class NetDeformationReporter(Reporter):
     """Largest displacement along x, and the deformed net at the end (positions per node)."""
     name = "net"
-    needs = ("node_displacements_m", "node_positions_m")
+    needs = ("node_displacements_m", "node_positions_m", "placed")
 
     def report(self, state, writer):
         d = state.node_displacements_m
@@ -238,7 +287,7 @@ class NetDeformationReporter(Reporter):
         writer.append(self.name, "max_displacement_m", np.max(np.linalg.norm(d, axis=1)) if len(d) else 0.0, "m")
 
     def finish(self, state, writer):
-        net = state.built.placed.net
+        net = state.placed.net
         writer.write_array("final/node_initial_positions_m", net.nodes, "m")
         writer.write_array("final/node_positions_m", state.node_positions_m, "m")
         writer.write_array("final/node_row", net.row, "1")
@@ -330,7 +379,7 @@ class ImpactReporter(Reporter):
     Not impact: the nodes' contacts with the bed and walls, the bonds, the anchors' reactions
     and the nodes' weight."""
     name = "impact"
-    needs = ("node_positions_m", "debris_forces_on_nodes_N")
+    needs = ("node_positions_m", "debris_forces_on_nodes_N", "fluid_forces_on_nodes_N", "placed")
 
     def __init__(self, interval_s):
         super().__init__(interval_s)
@@ -338,10 +387,10 @@ class ImpactReporter(Reporter):
 
     def report(self, state, writer):
         f = state.debris_forces_on_nodes_N
-        if state.built.coupling is not None:     # the fluid pushes on the nodes too
-            f = f + state.built.coupling.fluid_forces_on_nodes_N()
+        if state.fluid_forces_on_nodes_N is not None:     # the fluid pushes on the nodes too
+            f = f + state.fluid_forces_on_nodes_N
         if self._pairs is None:
-            self._pairs = two_ring_pairs(state.built.placed)
+            self._pairs = two_ring_pairs(state.placed)
         normal = node_normals(state.node_positions_m, self._pairs)
         writer.append(self.name, "time_s", state.time_s, "s")
         writer.append(self.name, "impact_force_N", float(np.sum(np.einsum("ni,ni->n", f, normal))), "N")
@@ -362,62 +411,61 @@ class DebrisReporter(Reporter):
     coupled scene, the water that fills the block's pores at the first exchange
     (``FluidCoupling.initial_water_m3``); ``F_T_grains_N`` the grains' part alone."""
     name = "debris"
-    needs = ("debris_velocities",)
+    needs = ("debris_velocities", "debris_split_kg", "debris_masses_kg", "initial_water_m3", "scene")
 
     def report(self, state, writer):
-        built = state.built
-        acc = built.debris
-        retained, in_flight, passed = acc.split(installed_line_x_m(built.placed))
+        scene = state.scene
+        retained, in_flight, passed = state.debris_split_kg
+        masses, initial_kg = state.debris_masses_kg
         idx, vel = state.debris_velocities
-        m = acc.masses[idx]
+        m = masses[idx]
         g = self.name
         writer.append(g, "time_s", state.time_s, "s")
         writer.append(g, "retained_mass_kg", retained, "kg")
         writer.append(g, "in_flight_mass_kg", in_flight, "kg")
         writer.append(g, "passed_mass_kg", passed, "kg")
-        writer.append(g, "retained_fraction", retained / acc.initial_mass_kg, "1")
+        writer.append(g, "retained_fraction", retained / initial_kg, "1")
         writer.append(g, "mean_velocity_x_m_s", float(vel[:, 0].mean()) if len(idx) else 0.0, "m/s")
         writer.append(g, "mean_velocity_y_m_s", float(vel[:, 1].mean()) if len(idx) else 0.0, "m/s")
         speed = np.linalg.norm(vel, axis=1)
         writer.append(g, "max_speed_m_s", float(speed.max()) if len(idx) else 0.0, "m/s")
         writer.append(g, "kinetic_energy_J", float(0.5 * np.sum(m * speed**2)), "J")
-        writer.set_attr("initial_mass_kg", acc.initial_mass_kg, f"series/{g}")
-        water_kg = (built.scene.fluid.water.rho_kg_m3 * built.coupling.initial_water_m3
-                    if built.coupling is not None else 0.0)
+        writer.set_attr("initial_mass_kg", initial_kg, f"series/{g}")
+        water_kg = (scene.fluid.water.rho_kg_m3 * state.initial_water_m3
+                    if scene.fluid is not None else 0.0)
         writer.set_attr("water_mass_kg", water_kg, f"series/{g}")
-        if built.scene.channel is not None:
-            theta = np.radians(built.scene.channel.slope_deg)
-            g_sin_N_kg = float(np.linalg.norm(built.scene.gravity_m_s2)) * np.sin(theta)
-            writer.set_attr("F_T_N", (acc.initial_mass_kg + water_kg) * g_sin_N_kg, f"series/{g}")
-            writer.set_attr("F_T_grains_N", acc.initial_mass_kg * g_sin_N_kg, f"series/{g}")
+        if scene.channel is not None:
+            theta = np.radians(scene.channel.slope_deg)
+            g_sin_N_kg = float(np.linalg.norm(scene.gravity_m_s2)) * np.sin(theta)
+            writer.set_attr("F_T_N", (initial_kg + water_kg) * g_sin_N_kg, f"series/{g}")
+            writer.set_attr("F_T_grains_N", initial_kg * g_sin_N_kg, f"series/{g}")
 
 
 class FluidReporter(Reporter):
     """Water upstream and downstream of the barrier line, clamped cells, grains outside the
     mesh, and the coupling's wall-time shares so far."""
     name = "fluid"
-    needs = ()
+    needs = ("water_volumes_m3", "initial_water_m3", "exchange_counts", "coupling_wall_s")
 
     def report(self, state, writer):
-        built = state.built
-        c = built.coupling
-        x_barrier = built.scene.channel.barrier_x_m
-        upstream, downstream = c.water_volumes_m3(x_barrier)
+        upstream, downstream = state.water_volumes_m3
+        clamped, outside = state.exchange_counts
         g = self.name
         writer.append(g, "time_s", state.time_s, "s")
-        writer.set_attr("initial_water_m3", c.initial_water_m3, f"series/{g}")
+        writer.set_attr("initial_water_m3", state.initial_water_m3, f"series/{g}")
         writer.append(g, "water_upstream_m3", upstream, "m^3")
         writer.append(g, "water_downstream_m3", downstream, "m^3")
-        writer.append(g, "clamped_cells", c.last.n_clamped if c.last is not None else 0, "1")
-        writer.append(g, "bodies_outside_mesh", c.last.n_outside if c.last is not None else 0, "1")
-        for key, value in c.wall.items():
+        writer.append(g, "clamped_cells", clamped, "1")
+        writer.append(g, "bodies_outside_mesh", outside, "1")
+        for key, value in state.coupling_wall_s.items():
             writer.append(g, f"wall_{key}", value, "s")
 
 
 class SnapshotReporter(Reporter):
     """Grains (positions, radii, velocities), nodes, and intact bonds with their forces."""
     name = "snapshots"
-    needs = ("debris_positions", "debris_velocities", "node_positions_m", "bond_forces")
+    needs = ("debris_positions", "debris_velocities", "node_positions_m", "bond_forces", "grain_radii_m",
+             "placed")
 
     def __init__(self, interval_s):
         super().__init__(interval_s)
@@ -430,17 +478,17 @@ class SnapshotReporter(Reporter):
         self.count = state["count"]
 
     def report(self, state, writer):
-        built = state.built
         base = f"snapshots/{self.count:05d}"
         idx, pos = state.debris_positions
         _, vel = state.debris_velocities
         writer.write_array(f"{base}/grain_positions_m", pos, "m", time_s=state.time_s)
-        writer.write_array(f"{base}/grain_radii_m", built.debris_radii_m[idx], "m")
+        writer.write_array(f"{base}/grain_radii_m", state.grain_radii_m[idx], "m")
         writer.write_array(f"{base}/grain_velocities_m_s", vel, "m/s")
-        if built.placed is not None:
+        placed = state.placed
+        if placed is not None:
             writer.write_array(f"{base}/node_positions_m", state.node_positions_m, "m")
             bidx, _, vec = state.bond_forces
-            writer.write_array(f"{base}/bond_nodes", np.searchsorted(built.placed.body_ids,
-                                                                     built.placed.bond_body_ids[bidx]), "1")
+            writer.write_array(f"{base}/bond_nodes", np.searchsorted(placed.body_ids, placed.bond_body_ids[bidx]),
+                               "1")
             writer.write_array(f"{base}/bond_force_N", np.linalg.norm(vec, axis=1), "N")
         self.count += 1

@@ -154,9 +154,8 @@ def test_impact_adds_the_fluid_force_on_the_nodes_on_the_net_normal():
     placed = SimpleNamespace(net=net, body_ids=np.arange(10, 10 + n), bond_body_ids=10 + np.asarray(net.bonds))
     contact = rng.normal(0.0, 5.0, (n, 3))
     fluid = rng.normal(0.0, 1.0, (n, 3))
-    built = SimpleNamespace(placed=placed, coupling=SimpleNamespace(fluid_forces_on_nodes_N=lambda: fluid))
-    state = SimpleNamespace(built=built, time_s=0.1, node_positions_m=np.asarray(net.nodes),
-                            debris_forces_on_nodes_N=contact)
+    state = SimpleNamespace(placed=placed, time_s=0.1, node_positions_m=np.asarray(net.nodes),
+                            debris_forces_on_nodes_N=contact, fluid_forces_on_nodes_N=fluid)
     writer = ListWriter()
     rep.ImpactReporter(0.01).report(state, writer)
     got = {row[1]: row[2] for row in writer.rows}
@@ -387,3 +386,9 @@ def test_total_tensile_force_of_a_deformed_net_in_yade_does_not_depend_on_the_nu
     assert got == pytest.approx(ref, rel=1e-9)
     assert np.linalg.norm(yade_ref) == pytest.approx(ref, rel=1e-9)
     assert abs(np.linalg.norm(yade_got) - ref) > 0.1 * ref
+
+
+def test_a_reporter_sees_nothing_of_the_built_scene_but_its_needs():
+    view = CountingState(built=None).view(Needs(0.1))
+    with pytest.raises(AttributeError, match="'built'"):
+        view.built
