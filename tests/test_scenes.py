@@ -27,3 +27,25 @@ def test_unknown_table_column_is_rejected(tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode != 0
     assert "no_such_column" in proc.stdout + proc.stderr
+
+
+def test_the_readme_console_example_prints_what_the_readme_says(tmp_path):
+    """The README's "A scene in the console" session, run line by line: each expression's
+    value is the line the README shows after it."""
+    readme = (pathlib.Path(__file__).parent.parent / "README.md").read_text()
+    block = readme.split("## A scene in the console", 1)[1].split("\n\n", 2)[1].splitlines()
+    program, checks = ["from yade import O"], []
+    for k, line in enumerate(block):
+        if line.strip().startswith(">>> "):
+            code = line.strip()[4:].split("  #")[0]
+            shown = block[k + 1].strip() if k + 1 < len(block) else ""
+            if shown and not shown.startswith(">>>"):
+                checks.append(code)
+                program.append(f"print(repr({code}) == {shown!r} or repr({code}))")
+            else:
+                program.append(code)
+    assert checks, "no example output found in the README"
+    proc = subprocess.run(["/usr/bin/python3", "-c", "\n".join(program)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip().splitlines()[-len(checks):] == ["True"] * len(checks), proc.stdout

@@ -6,6 +6,7 @@
 #include <sys/time.h>
 #include <unistd.h>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <csignal>
 
@@ -364,4 +365,44 @@ void Foam::debrisCoupling::fail(const std::string& msg)
     }
     FatalErrorInFunction << "debrisInterFoam coupling: " << msg.c_str() << exit(FatalError);
     std::abort();   // not reached: FatalError exits
+}
+
+
+void Foam::debrisCoupling::checkStep(stepData& data, scalar now, scalar epsfMin)
+{
+    if (!(data.targetTime > now + 1e-12*max(scalar(1), mag(now))))
+    {
+        fail
+        (
+            "STEP target time " + std::to_string(data.targetTime)
+          + " is not after the current time " + std::to_string(now)
+        );
+    }
+    forAll(data.epsf, celli)
+    {
+        const scalar e = data.epsf[celli];
+        const scalar k = data.Ksl[celli];
+        const vector& u = data.Us[celli];
+        if (!(e > 0 && e <= 1.0 + 1e-12))
+        {
+            fail
+            (
+                "epsf = " + std::to_string(e) + " in cell " + std::to_string(celli)
+              + ": allowed range is (0, 1]"
+            );
+        }
+        if (!(k >= 0) || !std::isfinite(k))
+        {
+            fail
+            (
+                "Ksl = " + std::to_string(k) + " in cell " + std::to_string(celli)
+              + ": must be finite and >= 0"
+            );
+        }
+        if (!std::isfinite(u.x()) || !std::isfinite(u.y()) || !std::isfinite(u.z()))
+        {
+            fail("Us not finite in cell " + std::to_string(celli));
+        }
+        data.epsf[celli] = min(max(e, epsfMin), scalar(1));
+    }
 }

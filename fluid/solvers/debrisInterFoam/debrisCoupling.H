@@ -81,6 +81,10 @@ public:
     //- Wait for the next message; true and data for STEP, false for STOP
     bool receive(stepData& data, uint32_t& stopFlags);
 
+    //- Check a STEP against the current time and the fields' ranges (fail() on a bad value)
+    //  and clip its epsf to [epsfMin, 1]
+    void checkStep(stepData& data, scalar now, scalar epsfMin);
+
     //- Fields at the time reached
     void sendResult
     (

@@ -13,9 +13,11 @@ Description
                                                   = -grad p + rho g - Ksl (U - Us)
 
     with phi the face flux of epsf*U, tau = mu (grad U + dev2(grad U^T)) in SPEC's Eq. 7
-    form epsf div(tau) (not div(epsf tau): they differ by grad(epsf) & tau), rho g the full mixture weight (SPEC "Fluid-particle
-    forces": the reaction of buoyancy plus epsf rho g), Ksl >= 0 the drag coefficient per unit
-    volume and Us the particles' mean velocity in the cell. epsf = 1, Ksl = 0 is interFoam.
+    form epsf div(tau) (not div(epsf tau): they differ by grad(epsf) & tau), rho g the full
+    mixture weight (SPEC "Fluid-particle forces": the reaction of buoyancy plus epsf rho g),
+    Ksl >= 0 the drag coefficient per unit volume and Us the particles' mean velocity in the
+    cell. epsf = 1, Ksl = 0 is interFoam. In coupled mode the interval between two exchanges
+    is a couplingInterval (couplingInterval.H): its state is that object's.
 
     Standalone: epsf, Ksl, Us read from the start time directory if present (else 1, 0, 0).
     Coupled (-coupled <socket>): connects to a Unix socket opened by the Python side
@@ -33,6 +35,7 @@ Description
 #include "zeroGradientFvPatchFields.H"
 #include "clockValue.H"
 #include "debrisCoupling.H"
+#include "couplingInterval.H"
 
 int main(int argc, char *argv[])
 {
@@ -61,18 +64,7 @@ int main(int argc, char *argv[])
     const bool coupled = args.found("coupled");
     autoPtr<debrisCoupling> coupling;
 
-    // Coupling interval state: epsf is ramped linearly from epsfStart (at tStart) to epsfEnd (at
-    // tTarget) over the fluid steps of the interval, so that d(epsf)/dt is the DEM's rate.
-    scalar tStart = runTime.value();
-    scalar tTarget = runTime.value();
-    scalarField epsfStart(epsf.primitiveField());
-    scalarField epsfEnd(epsf.primitiveField());
-    bool intervalDone = true;      // true: waiting for the next STEP
-    bool landed = false;           // set by setDeltaT.H on the last step of an interval
-    bool firstInterval = true;
-    uint32_t stepFlags = 0;
-    label nFluidSteps = 0;
-    scalar fluidWallSec = 0;
+    couplingInterval interval(runTime.value(), epsf.primitiveField());
 
     #include "readTimeControls.H"
     scalar maxAlphaCo(runTime.controlDict().get<scalar>("maxAlphaCo"));
@@ -102,18 +94,18 @@ int main(int argc, char *argv[])
     {
         if (coupled)
         {
-            if (intervalDone)
+            if (interval.waiting())
             {
                 // The result goes out before any writing: the DEM side waits for it
-                if (!firstInterval)
+                if (interval.resultOwed())
                 {
                     const volVectorField gradp("gradp", fvc::grad(p));
                     coupling->sendResult
                     (
-                        runTime.value(), nFluidSteps, fluidWallSec,
+                        runTime.value(), interval.nFluidSteps(), interval.fluidWallSec(),
                         U, alpha1, p, p_rgh, gradp
                     );
-                    if (stepFlags & debrisCoupling::WRITE_FIELDS)
+                    if (interval.flags() & debrisCoupling::WRITE_FIELDS)
                     {
                         runTime.writeNow();
                     }
@@ -145,14 +137,13 @@ int main(int argc, char *argv[])
 
         if (coupled)
         {
-            if (landed)
+            if (interval.landing())
             {
                 // land exactly: the sum of the equal sub-steps may differ in the last bit
-                runTime.setTime(tTarget, runTime.timeIndex());
+                runTime.setTime(interval.target(), runTime.timeIndex());
             }
             // epsf at the new time; its old level is the previous sub-step's value
-            const scalar frac = (runTime.value() - tStart)/(tTarget - tStart);
-            epsf.primitiveFieldRef() = epsfStart + frac*(epsfEnd - epsfStart);
+            epsf.primitiveFieldRef() = interval.epsfAt(runTime.value());
             epsf.correctBoundaryConditions();
         }
         epsff = fvc::interpolate(epsf);
@@ -176,11 +167,9 @@ int main(int argc, char *argv[])
 
         runTime.write();
 
-        ++nFluidSteps;
-        fluidWallSec += stepClock.elapsed();
-        if (coupled && landed)
+        if (coupled)
         {
-            intervalDone = true;
+            interval.stepDone(stepClock.elapsed());
         }
 
         runTime.printExecutionTime(Info);

@@ -1,5 +1,6 @@
-// Next message from the Python side: STOP, or a STEP with epsf, Ksl, Us and the target time.
-// Field values are checked here so that a bad value gets reported back through the socket.
+// Next message from the Python side: STOP (stopRequested), or a STEP: its fields checked (a bad
+// value is reported back through the socket), Ksl and Us set, and the next interval begun
+// towards the STEP's epsf and target time.
 bool stopRequested = false;
 {
     debrisCoupling::stepData data;
@@ -16,42 +17,7 @@ bool stopRequested = false;
     }
     else
     {
-        const scalar now = runTime.value();
-        if (!(data.targetTime > now + 1e-12*max(scalar(1), mag(now))))
-        {
-            coupling->fail
-            (
-                "STEP target time " + std::to_string(data.targetTime)
-              + " is not after the current time " + std::to_string(now)
-            );
-        }
-        forAll(data.epsf, celli)
-        {
-            const scalar e = data.epsf[celli];
-            const scalar k = data.Ksl[celli];
-            const vector& u = data.Us[celli];
-            if (!(e > 0 && e <= 1.0 + 1e-12))
-            {
-                coupling->fail
-                (
-                    "epsf = " + std::to_string(e) + " in cell " + std::to_string(celli)
-                  + ": allowed range is (0, 1]"
-                );
-            }
-            if (!(k >= 0) || !std::isfinite(k))
-            {
-                coupling->fail
-                (
-                    "Ksl = " + std::to_string(k) + " in cell " + std::to_string(celli)
-                  + ": must be finite and >= 0"
-                );
-            }
-            if (!std::isfinite(u.x()) || !std::isfinite(u.y()) || !std::isfinite(u.z()))
-            {
-                coupling->fail("Us not finite in cell " + std::to_string(celli));
-            }
-            data.epsf[celli] = min(max(e, epsfMin), scalar(1));
-        }
+        coupling->checkStep(data, runTime.value(), epsfMin);
 
         if (runTime.endTime().value() < data.targetTime)
         {
@@ -63,13 +29,15 @@ bool stopRequested = false;
         Us.primitiveFieldRef() = data.Us;
         Us.correctBoundaryConditions();
 
-        epsfStart = epsf.primitiveField();
-        epsfEnd = data.epsf;
-        if (data.flags & debrisCoupling::SET_EPSF)
+        // SET_EPSF: a new packing, not a motion: no d(epsf)/dt from the jump
+        const bool jump = data.flags & debrisCoupling::SET_EPSF;
+        interval.begin
+        (
+            runTime.value(), epsf.primitiveField(), data.epsf, data.targetTime, data.flags, !jump
+        );
+        if (jump)
         {
-            // a new packing, not a motion: no d(epsf)/dt from the jump
-            epsfStart = epsfEnd;
-            epsf.primitiveFieldRef() = epsfEnd;
+            epsf.primitiveFieldRef() = data.epsf;
             epsf.correctBoundaryConditions();
             epsf.oldTime() = epsf;
             rhoEps = epsf*rho;
@@ -79,13 +47,5 @@ bool stopRequested = false;
         }
 
         #include "particleZone.H"
-
-        tStart = now;
-        tTarget = data.targetTime;
-        stepFlags = data.flags;
-        intervalDone = false;
-        firstInterval = false;
-        nFluidSteps = 0;
-        fluidWallSec = 0;
     }
 }

@@ -1,6 +1,6 @@
 // Time step from the Courant limits (interFoam's rule: decrease at once, increase damped), then
 // in coupled mode shortened so that the remaining coupling interval is a whole number of equal
-// fluid steps and the last one lands on tTarget. In coupled mode the Courant step dtFree is
+// fluid steps and the last one lands on its target (couplingInterval::subStep). In coupled mode the Courant step dtFree is
 // carried from step to step instead of the landed one, so that landing on short remainders does
 // not ratchet the step down; standalone it follows interFoam exactly.
 {
@@ -16,10 +16,7 @@
 
     if (coupled)
     {
-        const scalar remaining = tTarget - runTime.value();
-        const label nSub = max(label(1), label(std::ceil(remaining/dtFree*(1.0 - 1e-10))));
-        runTime.setDeltaT(remaining/nSub, false);
-        landed = (nSub == 1);
+        runTime.setDeltaT(interval.subStep(runTime.value(), dtFree), false);
     }
     else if (adjustTimeStep)
     {
