@@ -56,6 +56,10 @@ class FluidSpec:
     n_correctors: int = 3               # PISO pressure correctors per step
     n_outer_correctors: int = 1
     p_tolerance: float = 1.0e-8         # absolute tolerance of the final p_rgh solve
+    p_rel_tol: float = 0.05             # relative tolerance of the p_rgh solves before the last
+    alpha_tolerance: float = 1.0e-8     # absolute tolerance of the alpha solve
+    u_tolerance: float = 1.0e-8         # absolute tolerance of the U solve
+    n_limiter_iter: int = 3             # MULES limiter iterations
     p_solver: str = "GAMG"
     # pressure equation: "auto" (the particle form in coupled mode or with particles in the
     # start fields, interFoam's otherwise), "particle" or "interFoam" (fluid/solvers/.../pEqn.H)
@@ -82,5 +86,9 @@ class FluidSpec:
         check_int("fluid.n_correctors", self.n_correctors, 1, 20)
         check_int("fluid.n_outer_correctors", self.n_outer_correctors, 1, 50)
         check_range("fluid.p_tolerance", self.p_tolerance, 1e-14, 1e-3)
+        check_range("fluid.p_rel_tol", self.p_rel_tol, 0.0, 1.0, hi_open=True)
+        check_range("fluid.alpha_tolerance", self.alpha_tolerance, 1e-14, 1e-3)
+        check_range("fluid.u_tolerance", self.u_tolerance, 1e-14, 1e-3)
+        check_int("fluid.n_limiter_iter", self.n_limiter_iter, 1, 20)
         check_choice("fluid.p_solver", self.p_solver, {"GAMG", "PCG"})
         check_choice("fluid.pressure_form", self.pressure_form, {"auto", "particle", "interFoam"})

@@ -8,7 +8,8 @@ from base.fluid import FluidSpec, Phase
 from base.geometry import Channel
 from base.validate import ParameterError
 from fluid import write_box_case, write_channel_case
-from fluid.case import Patch, box_fraction, plane_fraction
+from fluid.case import Patch
+from fluid.fractions import box_fraction, plane_fraction
 from fluid.foam import run_foam
 from fluid.testing import read_field
 

@@ -11,7 +11,8 @@ import numpy as np
 
 from base.fluid import FluidSpec
 from fluid import write_box_case
-from fluid.case import Patch, _centres
+from fluid.case import Patch
+from fluid.fractions import cell_centres
 from fluid.foam import run_foam
 from fluid.testing import log_values, read_field, require_solver, time_dirs
 
@@ -19,7 +20,7 @@ from fluid.testing import log_values, read_field, require_solver, time_dirs
 def test_water_volume_conserved_closed_box(tmp_path):
     solver = require_solver()
     size, n = (0.4, 0.3, 0.01), (40, 30, 1)
-    C = _centres(size, n)
+    C = cell_centres(size, n)
     porous = (C[:, 0] > 0.2) & (C[:, 0] < 0.3) & (C[:, 1] < 0.2)
     fluid = FluidSpec(end_time_s=0.6, write_interval_s=0.3, max_delta_t_s=2e-3, p_solver="PCG")
     patches = {"zmin": Patch("front", "empty"), "zmax": Patch("back", "empty")}

@@ -41,8 +41,8 @@ def test_hydrostatic_tilted_channel_with_packed_bed(tmp_path):
     patches = {"ymax": Patch("atmosphere", "atmosphere"),
                "zmin": Patch("front", "empty"), "zmax": Patch("back", "empty")}
     # cell centres in blockMesh order, to place the bed before writing
-    from fluid.case import _centres
-    C = _centres((ch.length_m, ch.height_m, DX), n)
+    from fluid.fractions import cell_centres
+    C = cell_centres((ch.length_m, ch.height_m, DX), n)
     bed = C[:, 1] < 0.15
     fc = write_box_case(tmp_path / "hs", (ch.length_m, ch.height_m, DX), n, tuple(g), fluid,
                         patches, water_below_plane=(tuple(r0), tuple(up)),

@@ -21,7 +21,8 @@ import numpy as np
 
 from base.fluid import FluidSpec
 from fluid import write_box_case
-from fluid.case import Patch, _centres
+from fluid.case import Patch
+from fluid.fractions import cell_centres
 from fluid.foam import run_foam
 from fluid.testing import read_field, require_solver, time_dirs
 
@@ -34,7 +35,7 @@ def test_seepage_velocity_matches_analytic(tmp_path):
     solver = require_solver()
     ny = 80
     size, n = (L / ny, L, L / ny), (1, ny, 1)
-    C = _centres(size, n)
+    C = cell_centres(size, n)
     blk = (C[:, 1] > Y0) & (C[:, 1] < Y1)
     assert blk.sum() == 32
     fluid = FluidSpec(end_time_s=0.2, write_interval_s=0.1, max_delta_t_s=2e-3, p_solver="PCG")

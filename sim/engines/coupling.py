@@ -210,7 +210,7 @@ class FluidCoupling:
 
     def case_alpha(self):
         """The initial water fraction per cell, as the case writer set it."""
-        from fluid.case import box_fraction
+        from fluid.fractions import box_fraction
         return box_fraction(self.case.size_m, self.case.n_cells_xyz, water_box(self.scene.channel))
 
     def interval_s(self):
