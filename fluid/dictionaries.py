@@ -104,7 +104,15 @@ def write_block_mesh(case, size, n, patches):
 
 
 def write_system(case, fluid, end_time_s, write_interval_s, adjust_time_step, delta_t_s,
-            decompose_n):
+                 decompose_n):
+    """system/: controlDict, fvSchemes, fvSolution, decomposeParDict."""
+    write_control_dict(case, fluid, end_time_s, write_interval_s, adjust_time_step, delta_t_s)
+    write_fv_schemes(case)
+    write_fv_solution(case, fluid)
+    write_decompose_par_dict(case, decompose_n)
+
+
+def write_control_dict(case, fluid, end_time_s, write_interval_s, adjust_time_step, delta_t_s):
     cd = f"""application     debrisInterFoam;
 startFrom       startTime;
 startTime       0;
@@ -126,6 +134,9 @@ maxAlphaCo      {fmt(fluid.max_alpha_co)};
 maxDeltaT       {fmt(fluid.max_delta_t_s)};
 """
     write_dict(case / "system" / "controlDict", "dictionary", "system", "controlDict", cd)
+
+
+def write_fv_schemes(case):
     fs = """ddtSchemes      { default Euler; }
 gradSchemes     { default Gauss linear; }
 divSchemes
@@ -142,6 +153,9 @@ interpolationSchemes { default linear; }
 snGradSchemes   { default corrected; }
 """
     write_dict(case / "system" / "fvSchemes", "dictionary", "system", "fvSchemes", fs)
+
+
+def write_fv_solution(case, fluid):
     an = f"alpha.{fluid.water.name}"
     if fluid.p_solver == "GAMG":
         psolver = "solver GAMG; smoother DIC;"
@@ -199,6 +213,9 @@ PIMPLE
 }}
 """
     write_dict(case / "system" / "fvSolution", "dictionary", "system", "fvSolution", fv)
+
+
+def write_decompose_par_dict(case, decompose_n):
     n_procs = decompose_n[0] * decompose_n[1] * decompose_n[2]
     dp = f"""numberOfSubdomains {n_procs};
 method          simple;
