@@ -73,25 +73,26 @@ def _truncate_open_h5(f, time_s, dt_s):
 
 
 def reload(built):
-    """Continue from the checkpoint just written exactly as a resumed run does, in place.
+    """Continue from the checkpoint just written exactly as a resumed run does, in place: the
+    scene loaded back into ``O`` and every stateful part restored from the saved state.
 
     YADE saves only the real contacts: a loaded scene's collider re-creates the potential ones
     in another order, and sums of contact forces then round differently (5e-14 m after 2,000
     steps, growing chaotically). A DEM-only run reloads its own checkpoint at once, so that a
     run resumed from it later is the same run to the bit."""
-    import __main__
-    keep = {k: getattr(built, k) for k in ("wall_before_resume_s", "cpu_before_resume_s",
-                                           "started_wall", "started_cpu_s", "resumed_at_s")}
-    fresh = resume(built.scene, reporters=built.dispatcher.reporters if built.dispatcher is not None else None)
-    built.__dict__.update(fresh.__dict__)
-    built.__dict__.update(keep)
-    for part in list(built.__dict__.values()):     # engines' handles (static check, dispatcher)
-        if getattr(part, "built", None) is fresh:
-            part.built = built
-    progress = getattr(__main__, "_debrisflow_progress", None)
-    if progress is not None:
-        progress.static_check = built.static_check
-    __main__._debrisflow_built = built
+    from yade import O
+    scene_path, state_path = paths(built.scene)
+    with open(state_path, "rb") as f:
+        state = pickle.load(f)
+    O.load(scene_path)
+    _restore_parts(built, state)
+
+
+def _restore_parts(built, state):
+    for name in STATEFUL:
+        part = getattr(built, name)
+        if part is not None:
+            part.restore(state["parts"][name])
 
 
 def resume(scene, reporters=None):
@@ -122,10 +123,7 @@ def resume(scene, reporters=None):
     built.wall_before_resume_s = state["wall_s"]
     built.resumed_at_s = state["time_s"]
     built.cpu_before_resume_s = state.get("cpu_s", 0.0)
-    for name in STATEFUL:
-        part = getattr(built, name)
-        if part is not None:
-            part.restore(state["parts"][name])
+    _restore_parts(built, state)
     if built.coupling is not None and abs(built.coupling.client.time_s - O.time) > 1e-9 * max(O.time, 1.0):
         raise ValueError(f"resume: the fluid restarted at t = {built.coupling.client.time_s!r} s, "
                          f"the DEM checkpoint is at t = {O.time!r} s")

@@ -124,23 +124,8 @@ Foam::debrisCoupling::~debrisCoupling()
 
 void Foam::debrisCoupling::writeAll(const void* buf, size_t n)
 {
-    const char* c = static_cast<const char*>(buf);
-    while (n > 0)
-    {
-        const ssize_t w = ::send(fd_, c, n, MSG_NOSIGNAL);
-        if (w < 0)
-        {
-            if (errno == EINTR) continue;
-            // cannot report to the peer: the stream is what failed
-            const int e = errno;
-            ::close(fd_);
-            fd_ = -1;
-            FatalErrorInFunction
-                << "coupling socket write failed: " << std::strerror(e) << exit(FatalError);
-        }
-        c += w;
-        n -= size_t(w);
-    }
+    std::vector<iovec> iov{{const_cast<void*>(buf), n}};
+    writeAllV(iov);
 }
 
 
