@@ -9,7 +9,7 @@ setup:
 	bash tools/setup.sh
 
 test: setup
-	$(PY) -m pytest -q -n 2 --dist loadfile --durations=15 tests
+	$(PY) -m pytest -q -n 2 --dist loadgroup --durations=15 tests
 
 demo: setup
 	$(PY) -m studies.runner run yade_scripts/cable_load_test.table -e local -j 2 --out results

@@ -27,6 +27,8 @@ from coupling.exchange import compute_exchange
 from coupling.mapping import BoxMesh
 from sim.packing import make_packing
 
+pytestmark = pytest.mark.xdist_group("test_coupling_ergun")   # module fixtures: one worker runs the file
+
 D = 0.02
 RHO, MU = 1000.0, 1e-3
 POROSITIES = (0.36, 0.4, 0.45, 0.5, 0.6)

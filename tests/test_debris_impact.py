@@ -12,6 +12,8 @@ from sim import debris_impact
 from sim.build import build
 from sim.run import run
 
+pytestmark = pytest.mark.xdist_group("test_debris_impact")   # module fixtures: one worker runs the file
+
 SERIES = {
     "debris": ["retained_mass_kg", "in_flight_mass_kg", "passed_mass_kg", "retained_fraction",
                "mean_velocity_x_m_s", "mean_velocity_y_m_s", "max_speed_m_s", "kinetic_energy_J"],

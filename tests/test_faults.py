@@ -12,6 +12,8 @@ import h5py
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.xdist_group("test_faults")   # module fixtures: one worker runs the file
+
 pytest.importorskip("yade")
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

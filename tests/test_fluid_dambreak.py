@@ -29,6 +29,8 @@ from fluid.case import Patch
 from fluid.foam import run_foam
 from fluid.testing import read_field, require_solver, time_dirs
 
+pytestmark = pytest.mark.xdist_group("test_fluid_dambreak")   # module fixtures: one worker runs the file
+
 A_M = 0.05715
 G = 9.81
 N_PER_A = 16

@@ -19,6 +19,8 @@ from studies import runner, runs as R
 from studies.clusters import ClusterUnavailable, LocalSlurm, LoopbackDask
 from studies.ports import PortWatch, snapshot
 
+pytestmark = pytest.mark.xdist_group("test_runner")   # module fixtures: one worker runs the file
+
 TABLE = os.path.join(R.REPO, "studies", "group1_slope", "smoke.table")
 RUN_TIMEOUT_S = 300
 

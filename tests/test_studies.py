@@ -12,6 +12,8 @@ import pytest
 from studies import runs as R
 from studies.failure_modes import classify
 
+pytestmark = pytest.mark.xdist_group("test_studies")   # module fixtures: one worker runs the file
+
 STUDIES_DIR = os.path.join(R.REPO, "studies")
 TABLES = sorted(glob.glob(os.path.join(STUDIES_DIR, "*", "*.table")))
 STUDY_TABLES = [(os.path.dirname(t), t) for t in TABLES] + [

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One-time, idempotent machine setup (Debian 12, root). Each step is skipped when done.
 #   - Debian packages: YADE, OpenFOAM, and YADE's Python (numpy, h5py, matplotlib, pytest and
-#     pytest-xdist, which runs the suite's files on both cores);
+#     pytest-xdist, which runs the suite on both cores);
 #     Dask (python3-distributed) and Slurm (slurm-wlm) for studies.runner's executors and their tests
 #   - a .pth file so /usr/bin/python3 (hence yade, yade-batch) imports this checkout
 #   - OpenFOAM v1912 headers + wmake from `apt-get source openfoam`, then the project's solver
