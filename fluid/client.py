@@ -199,12 +199,6 @@ class FluidClient:
 
     def kill(self):
         """End the solver at once (its whole process group)."""
-        if self.proc is not None and self.proc.poll() is None:
-            try:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            self.proc.wait(timeout=10)
         self._cleanup()
 
     def __enter__(self):

@@ -1,15 +1,22 @@
 """Assemble YADE's scene from a ``Scene``: only the components the scene names get engines.
 
-Engine order (each addressed by its label, never by position):
+Engine order (each addressed by its label, never by position; tests/test_scenes.py runs the
+README's example of it):
   force_resetter, collider, interactions        every scene
   point_load_<k>                                 one per PointLoad (before newton: the
                                                  forces must be in O.forces when it integrates)
   bond_breakage                                  a breakable net (after interactions: it reads
                                                  this step's bond forces)
-  reporters                                      outputs asked for (same place, same reason)
+  debris_removal                                 debris in a channel
+  fluid_coupling                                 a fluid (before newton: its forces are held
+                                                 for the interval)
+  reporters                                      outputs asked for (after interactions: they
+                                                 read this step's forces)
   kinetic_damping                                run.relaxation (it needs this step's forces)
   newton
-  static_check                                   run.static_kinetic_energy_J > 0
+  static_check                                   run.static (kinetic energy or unbalanced force)
+  watchdog                                       run.watchdog_interval_steps > 0
+  progress                                       every scene; woken by sim.run.run
 
 A net with ``barrier.settle_unbalanced_ratio`` > 0 first settles alone under gravity
 (``settle_barrier``, its own engines); the debris, walls and fluid are added after it.
