@@ -42,6 +42,26 @@ def _python_state(built):
                       if getattr(built, name) is not None}}
 
 
+def stale_reason(state_path, scene_json):
+    """Why the checkpoint whose Python state is ``state_path`` cannot resume the scene that
+    ``scene_json`` describes (``Scene.to_json``): written by another version of this code or
+    for another scene; None when it can."""
+    with open(state_path, "rb") as f:
+        state = pickle.load(f)
+    if state.get("version") != STATE_VERSION:
+        return f"checkpoint state version {state.get('version')!r}, this code writes {STATE_VERSION}"
+    if state.get("scene") != scene_json:
+        return "checkpoint of another scene"
+    return None
+
+
+def set_aside(state_path):
+    """Rename a checkpoint's two files (``paths``) to ``*.stale``, so that the run starts again."""
+    for path in (state_path, state_path[:-len(".pkl")] + ".yade.bz2"):
+        if os.path.exists(path):
+            os.replace(path, path + ".stale")
+
+
 def save_checkpoint(built, kind="checkpoint"):
     """Write both files (temporary names, then rename), and flush the HDF5 file."""
     from yade import O
@@ -101,10 +121,11 @@ def resume(scene, reporters=None):
     from .build import build
     from .output import H5Writer
     scene_path, state_path = paths(scene)
+    why = stale_reason(state_path, scene.to_json())
+    if why:
+        raise ValueError(f"{state_path}: {why}; not resumed")
     with open(state_path, "rb") as f:
         state = pickle.load(f)
-    if state["version"] != STATE_VERSION or state["scene"] != scene.to_json():
-        raise ValueError(f"{state_path}: checkpoint of another scene or version; not resumed")
     if scene.fluid is not None and state["parts"].get("coupling") is None:
         raise ValueError(f"{state_path}: written between two exchanges: "
                          "a coupled run resumes only from a checkpoint at an exchange")

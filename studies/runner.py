@@ -80,6 +80,7 @@ class Row:
     checkpoint: str      # the Python-state file of the row's checkpoint (sim.checkpoint.paths)
     resumable: bool      # the script takes `resume` and the row leaves it to the runner
     threads: int
+    scene_json: str = ""     # the row's scene (Scene.to_json): what its checkpoint must be of
 
     @property
     def log(self):
@@ -155,7 +156,8 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1):
                         stem=scene.name, script=script, out_dir=out_dir,
                         h5=os.path.normpath(os.path.join(out_dir, scene.outputs.h5_path)),
                         checkpoint=os.path.normpath(os.path.join(out_dir, paths(scene)[1])),
-                        resumable="resume" in mod.DEFAULTS and "resume" not in values, threads=threads))
+                        resumable="resume" in mod.DEFAULTS and "resume" not in values, threads=threads,
+                        scene_json=scene.to_json()))
     return Plan(table=table, script=script, out_dir=out_dir, study_dir=study_dir, rows=tuple(rows))
 
 
@@ -208,6 +210,21 @@ def tail(path, n=LOG_TAIL_LINES):
         return "(no log)"
 
 
+def resumes(row, log):
+    """Whether the row resumes from its checkpoint. One this code cannot resume (another state
+    version, or another scene under the same name) is set aside, said in the log, and the row
+    starts again."""
+    from sim.checkpoint import set_aside, stale_reason
+    if not (row.resumable and os.path.isfile(row.checkpoint)):
+        return False
+    why = stale_reason(row.checkpoint, row.scene_json)
+    if why:
+        set_aside(row.checkpoint)
+        log.write(f"[runner] {row.checkpoint}: {why}; set aside (*.stale), the row starts again\n")
+        return False
+    return True
+
+
 def run_row(row, stop=None):
     """Run (or skip, or resume) one row; returns a dict with its ``status`` (done, skipped,
     failed, stopped), timings (``wall_s`` of this call, ``child_wall_s`` of the scene process)
@@ -223,9 +240,9 @@ def run_row(row, stop=None):
             return dict(result, status="skipped", wall_s=time.time() - t0)
         if stop is not None and stop.is_set():
             return dict(result, status="stopped", wall_s=time.time() - t0)
-        resume = row.resumable and os.path.isfile(row.checkpoint)
-        batch = _resume_table(row) if resume else f"{row.table}:{row.line}"
         with open(row.log, "a") as log:
+            resume = resumes(row, log)
+            batch = _resume_table(row) if resume else f"{row.table}:{row.line}"
             log.write(f"[runner] {row.table}:{row.line} on {host} (pid {os.getpid()}), "
                       f"{'resumed from ' + row.checkpoint if resume else 'from the start'}\n")
             log.flush()

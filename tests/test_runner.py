@@ -213,3 +213,26 @@ def test_slurm_runs_the_smoke_table_for_real(slurm, tmp_path):
     summary_logs = list(out.glob("slurm-summary-*.out"))
     assert summary_logs and "summary:" in summary_logs[0].read_text(), summary_logs
     assert (out / "summary.md").is_file()
+
+
+def test_a_checkpoint_this_code_cannot_resume_is_set_aside_and_the_row_starts_again(tmp_path):
+    """A checkpoint of another state version (an older checkout's) or of another scene makes
+    the row start again, its files kept as *.stale and the reason in the log; one of this code
+    and this scene is resumed."""
+    import io
+    import pickle
+    from sim.checkpoint import STATE_VERSION
+    row = runner.plan(TABLE, str(tmp_path)).rows[0]
+    scene_file = row.checkpoint[:-len(".pkl")] + ".yade.bz2"
+    for state, resumed in (({"version": STATE_VERSION - 1, "scene": row.scene_json}, False),
+                           ({"version": STATE_VERSION, "scene": row.scene_json + " "}, False),
+                           ({"version": STATE_VERSION, "scene": row.scene_json}, True)):
+        with open(row.checkpoint, "wb") as f:
+            pickle.dump(state, f)
+        open(scene_file, "w").close()
+        log = io.StringIO()
+        assert runner.resumes(row, log) is resumed
+        assert os.path.isfile(row.checkpoint) is resumed and os.path.isfile(scene_file) is resumed
+        if not resumed:
+            assert "set aside" in log.getvalue() and os.path.isfile(row.checkpoint + ".stale")
+            assert os.path.isfile(scene_file + ".stale")
