@@ -190,7 +190,7 @@ def shortest_relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, rho_f_kg_m3, law, ep
 def coupling_interval_ok(dt_coupling_s, tau_p_s):
     """None if dt_coupling_s <= min tau_p (the explicit drag relaxes the slip monotonically),
     else a warning string: the slip overshoots and oscillates, decaying up to 2 tau_p and
-    growing beyond (relaxation_time_s; sim.coupled refuses intervals beyond 2 tau_p)."""
+    growing beyond (relaxation_time_s; sim.engines.coupling refuses intervals beyond 2 tau_p)."""
     positive("coupling.dt_coupling_s", dt_coupling_s)
     tau = float(np.min(np.asarray(tau_p_s, float)))
     check_range("coupling.tau_p_s", tau, 0.0, lo_open=True, allow_inf=True)

@@ -3,11 +3,11 @@
 A bi-disperse block (L1 x H1 x W1 at the upstream end) released down the channel tilted by
 theta, onto a barrier across the channel at x = L2, anchored to the bed and both side walls.
 ``fluid = "mixture"`` fills the block's pores with water (air elsewhere) and couples the
-OpenFOAM solver (``sim.coupled``); ``"dry"`` starts no fluid process at all. A dry run and
+OpenFOAM solver (``sim.engines.coupling``); ``"dry"`` starts no fluid process at all. A dry run and
 its mixture twin share the packing (same parameters and seed: the same cache entry).
 ``initial_speed_m_s`` launches the block down the channel (+x) at that speed (a fast impact);
 ``force_coupling_interval`` runs a coupling interval beyond the drag's stability limit
-(``sim.coupled.check_interval``) with a warning instead of refusing it.
+(``sim.engines.coupling.check_interval``) with a warning instead of refusing it.
 ``settle_unbalanced_ratio`` settles the net alone under gravity before the debris is released
 onto it (``Barrier.settle_unbalanced_ratio``); 0 releases it onto an unstressed net, which
 then sags and rings under its own weight as the debris comes.
