@@ -24,7 +24,6 @@ A net with ``barrier.settle_unbalanced_ratio`` > 0 first settles alone under gra
 import math
 import os
 import tempfile
-import time
 import warnings
 from dataclasses import dataclass, field
 
@@ -37,7 +36,7 @@ from base.validate import ParameterError
 from . import reporters as rep
 from .bonds import BondReader, bond_stiffness_table
 from .bulk import BodyTable
-from .clock import cpu_s
+from .clock import RunClock, cpu_s
 from .contacts import yade_material
 from .engines.breakage import BondBreakage
 from .engines.relaxation import KineticDamping, StaticCheck, scale_masses_for_relaxation
@@ -65,14 +64,10 @@ class Built:
     wall_ids: dict = field(default_factory=dict)
     debris: object = None
     debris_radii_m: object = None
-    wall_before_resume_s: float = 0.0
-    cpu_before_resume_s: float = 0.0
-    resumed_at_s: float = None
+    clock: RunClock = field(default_factory=RunClock)
     coupling: object = None
     coupling_interval_steps: int = 0
     watchdog: object = None
-    started_wall: float = 0.0
-    started_cpu_s: float = 0.0
     static_reached: bool = False
     settled: object = None
 
@@ -332,7 +327,7 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
     import __main__
     check_output_folder(scene)
     O.reset()
-    built = Built(scene=scene, started_wall=time.time(), started_cpu_s=cpu_s())
+    built = Built(scene=scene)
     built.interaction_loop = _interaction_loop(scene)
     bounds = [Bo1_Sphere_Aabb()] + ([Bo1_Wall_Aabb()] if scene.walls is not None else [])
     engines = [ForceResetter(label="force_resetter"),

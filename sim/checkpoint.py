@@ -11,11 +11,9 @@ there): the solver writes its fields at that time, and a resumed run restarts it
 """
 import os
 import pickle
-import time
 
 import numpy as np
 
-from .clock import cpu_s
 
 STATE_VERSION = 4
 
@@ -36,8 +34,7 @@ STATEFUL = ("bond_reader", "breakage", "debris", "coupling", "kinetic_damping", 
 def _python_state(built):
     from yade import O
     return {"version": STATE_VERSION, "iter": O.iter, "time_s": O.time, "scene": built.scene.to_json(),
-            "wall_s": built.wall_before_resume_s + (time.time() - built.started_wall),
-            "cpu_s": built.cpu_before_resume_s + (cpu_s() - built.started_cpu_s),
+            "wall_s": built.clock.wall_s(), "cpu_s": built.clock.cpu_s(),
             "parts": {name: getattr(built, name).state() for name in STATEFUL
                       if getattr(built, name) is not None}}
 
@@ -141,9 +138,9 @@ def resume(scene, reporters=None):
     built.writer = H5Writer.reopen(h5_path, scene.outputs.flush_interval_wall_s)
     built.dispatcher.writer = built.writer
     _truncate_h5(built.writer, state["time_s"], O.dt)
-    built.wall_before_resume_s = state["wall_s"]
-    built.resumed_at_s = state["time_s"]
-    built.cpu_before_resume_s = state.get("cpu_s", 0.0)
+    built.clock.wall_before_resume_s = state["wall_s"]
+    built.clock.resumed_at_s = state["time_s"]
+    built.clock.cpu_before_resume_s = state["cpu_s"]
     _restore_parts(built, state)
     if built.coupling is not None and abs(built.coupling.client.time_s - O.time) > 1e-9 * max(O.time, 1.0):
         raise ValueError(f"resume: the fluid restarted at t = {built.coupling.client.time_s!r} s, "

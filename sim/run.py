@@ -139,8 +139,8 @@ def run(built, end_time_s=None, progress=True):
             signal.signal(signal.SIGTERM, previous)
     if built.coupling is not None:
         built.coupling.stop()
-    wall = time.time() - t0 + built.wall_before_resume_s
-    cpu = cpu_s() - cpu0 + built.cpu_before_resume_s
+    wall = time.time() - t0 + built.clock.wall_before_resume_s
+    cpu = cpu_s() - cpu0 + built.clock.cpu_before_resume_s
     if built.dispatcher is not None:
         built.dispatcher.finish()
         if built.breakage is not None:

@@ -16,7 +16,7 @@ params = read_params(debris_impact.DEFAULTS, debris_impact.PRESETS)
 scene = debris_impact.scene_from_params(params)
 if params["resume"] and os.path.isfile(paths(scene)[1]):
     built = resume(scene)
-    print(f"[debris_impact] resumed from {paths(scene)[0]} at t = {built.resumed_at_s:.6g} s", flush=True)
+    print(f"[debris_impact] resumed from {paths(scene)[0]} at t = {built.clock.resumed_at_s:.6g} s", flush=True)
 else:
     built = build(scene)
 print(f"[debris_impact] preset {params['preset']}: {debris_impact.describe(built)}", flush=True)
