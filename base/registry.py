@@ -46,10 +46,6 @@ class Registry:
     def names(self):
         return sorted(self._loaded())
 
-    def items(self):
-        """(name, member) pairs in registration order."""
-        return list(self._loaded().items())
-
     def __contains__(self, name):
         return name in self._loaded()
 
