@@ -1,22 +1,28 @@
-"""DEM throughput of the project's dry pipeline against bare YADE on the same scene.
+"""The project's own cost over bare YADE on the same dry scene, as interleaved repeats.
 
-    /usr/bin/python3 -m bench.dem_overhead        -> bench/dem_overhead_results.json
+    /usr/bin/python3 -m bench.dem_overhead [--repeats 5]   -> bench/dem_overhead_results.json
 
-The `quick` 35 deg dry impact is run once to t = 1 s (grains on the net) and checkpointed;
-then, in fresh processes with 1 and 2 OpenMP threads, the same state runs STEPS steps twice:
-with the project's engines (reporters, breakage check, grain removal, progress) and with
-them dead (bare YADE: collider, contact laws, integrator). Particle-steps per second count
-grains and barrier nodes."""
+The `quick` 35 deg dry impact is run once to t = 1 s (grains on the net) and checkpointed.
+Then, with 1 and with 2 OpenMP threads, fresh processes resume that state and run STEPS
+steps, alternating project (the scene's engines as built: reporters, breakage check, grain
+removal, watchdog) and bare (those engines dead: YADE's collider, contact laws and
+integrator alone), ``--repeats`` times each. Each (project, bare) pair gives a wall-time
+ratio; the median and the range of the ratios are reported, with the particle-steps per
+second (grains and barrier nodes) of each run. One more project run with YADE's
+``O.timingEnabled`` gives the share of each engine."""
+import argparse
 import json
 import os
 import pathlib
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
 STEPS = 20000
-PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "progress")
+WARMUP_STEPS = 500
+PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog")
 
 
 def _scene(out_dir):
@@ -26,44 +32,72 @@ def _scene(out_dir):
     return debris_impact.scene_from_params(p)
 
 
-def prepare(out_dir):
+def prepare(out_dir, until_s=1.0):
     from yade import O
     from sim.build import build
     from sim.checkpoint import save_checkpoint
     built = build(_scene(out_dir))
-    O.run(int(1.0 / O.dt), True)
+    O.run(int(until_s / O.dt), True)
     save_checkpoint(built)
     built.writer.close()
 
 
-def measure(out_dir):
+def measure(out_dir, variant, timing=False, steps=STEPS):
+    """One run of ``variant`` ('project' or 'bare') from the checkpoint; prints a JSON line."""
     from yade import O
     from sim.checkpoint import resume
-    out = {}
-    for variant in ("project", "bare"):
-        built = resume(_scene(out_dir))
-        for label in PROJECT_ENGINES:
-            O.labeledEngine(label).dead = variant == "bare" or label == "progress"
-        bodies = len(built.debris.ids) + len(built.placed.body_ids)
-        t0 = time.perf_counter()
-        O.run(STEPS, True)
-        wall = time.perf_counter() - t0
-        out[variant] = {"particle_steps_per_s": bodies * STEPS / wall, "wall_s": wall, "bodies": bodies}
-        built.writer.close()
-    out["overhead_ratio"] = out["bare"]["particle_steps_per_s"] / out["project"]["particle_steps_per_s"]
+    built = resume(_scene(out_dir))
+    for label in PROJECT_ENGINES:
+        if variant == "bare":
+            O.labeledEngine(label).dead = True
+    bodies = len(built.debris.ids) + len(built.placed.body_ids)
+    O.run(WARMUP_STEPS, True)
+    if timing:
+        O.timingEnabled = True
+        for e in O.engines:
+            e.execTime, e.execCount = 0, 0
+    t0 = time.perf_counter()
+    O.run(steps, True)
+    wall = time.perf_counter() - t0
+    out = {"variant": variant, "wall_s": wall, "bodies": bodies,
+           "particle_steps_per_s": bodies * steps / wall}
+    if timing:
+        out["engine_share"] = {e.label: e.execTime * 1e-9 / wall for e in O.engines if e.label}
+    built.writer.close()
     print(json.dumps(out))
 
 
-def main():
+def _run(out_dir, threads, variant, timing=False, steps=STEPS):
+    code = f"from bench.dem_overhead import measure; measure({out_dir!r}, {variant!r}, {timing!r}, {steps!r})"
+    proc = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
+                          env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeats", type=int, default=5, help="runs of each variant per thread count")
+    a = ap.parse_args(argv)
     out_dir = tempfile.mkdtemp(prefix="dem_overhead_")
     subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({out_dir!r})"],
                    check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
-    results = {"steps": STEPS, "scene": "quick, 35 deg, phi 0.4983, Barrier I, from t = 1 s"}
+    results = {"steps": STEPS, "repeats": a.repeats, "project_engines": list(PROJECT_ENGINES),
+               "scene": "quick, 35 deg, phi 0.4983, Barrier I, dry, from t = 1 s",
+               "date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count()}
     for threads in (1, 2):
-        proc = subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import measure; measure({out_dir!r})"],
-                              check=True, capture_output=True, text=True,
-                              env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
-        results[f"threads_{threads}"] = json.loads(proc.stdout.strip().splitlines()[-1])
+        runs = []
+        for _ in range(a.repeats):
+            runs.append((_run(out_dir, threads, "project"), _run(out_dir, threads, "bare")))
+        ratios = sorted(p["wall_s"] / b["wall_s"] for p, b in runs)
+        results[f"threads_{threads}"] = {
+            "overhead_ratio_median": statistics.median(ratios),
+            "overhead_ratio_min": ratios[0], "overhead_ratio_max": ratios[-1],
+            "project_particle_steps_per_s": [p["particle_steps_per_s"] for p, _ in runs],
+            "bare_particle_steps_per_s": [b["particle_steps_per_s"] for _, b in runs],
+            "engine_share": _run(out_dir, threads, "project", timing=True)["engine_share"]}
+        print(f"[dem_overhead] {threads} thread(s): project/bare median "
+              f"{results[f'threads_{threads}']['overhead_ratio_median']:.3f} "
+              f"(range {ratios[0]:.3f}-{ratios[-1]:.3f})", flush=True)
     path = pathlib.Path(__file__).with_name("dem_overhead_results.json")
     path.write_text(json.dumps(results, indent=2))
     print(json.dumps(results, indent=2))

@@ -3,14 +3,22 @@ import numpy as np
 
 
 class BondReader:
-    """Forces and moments of a placed net's intact bonds, gathered in one pass."""
+    """Forces and moments of a placed net's intact bonds, gathered in one pass. Each read
+    costs about one attribute fetch per quantity and bond (YADE has no bulk accessor for
+    interactions), so the bonds' IPhys and IGeom are held, not looked up again."""
 
     def __init__(self, placed):
         from yade import O
         self.placed = placed
-        self.interactions = [O.interactions[int(a), int(b)] for a, b in placed.bond_body_ids]
-        self.intact = np.ones(len(self.interactions), dtype=bool)
+        self.intact = np.ones(len(placed.bond_body_ids), dtype=bool)
         self.gone = []      # broken by YADE itself, not yet logged (``take_gone``)
+        self._bind(O)
+
+    def _bind(self, O):
+        self.interactions = [O.interactions[int(a), int(b)] if ok else None
+                             for (a, b), ok in zip(self.placed.bond_body_ids, self.intact)]
+        self._phys = [i.phys if i is not None else None for i in self.interactions]
+        self._geom = [i.geom if i is not None else None for i in self.interactions]
 
     def state(self):
         return {"intact": self.intact.copy(), "gone": list(self.gone)}
@@ -19,21 +27,21 @@ class BondReader:
         """The saved bonds, bound to the interactions of the scene ``O`` now holds (loaded)."""
         from yade import O
         self.intact, self.gone = state["intact"], list(state["gone"])
-        self.interactions = [O.interactions[int(a), int(b)] if ok else None
-                             for (a, b), ok in zip(self.placed.bond_body_ids, self.intact)]
+        self._bind(O)
 
-    def refresh_intact(self):
-        """Mark the bonds that YADE broke since the last call: erased (tension, the wire's
-        curve), or with their cohesion broken by the shear limit, which leaves a frictional
-        contact for as long as the nodes stay nearer than the bond's length: it is erased
-        here, a broken bond is gone for good. They wait in ``gone`` for ``take_gone``."""
+    def refresh_intact(self, idx=None):
+        """Mark the bonds (of ``idx``, default all intact) that YADE broke since they were last
+        looked at: erased (tension, the wire's curve), or with their cohesion broken by the
+        shear limit, which leaves a frictional contact for as long as the nodes stay nearer
+        than the bond's length: it is erased here, a broken bond is gone for good. They wait
+        in ``gone`` for ``take_gone``."""
         from yade import O
-        idx = np.flatnonzero(self.intact)
-        inter = self.interactions
+        idx = np.flatnonzero(self.intact) if idx is None else idx[self.intact[idx]]
+        inter, phys = self.interactions, self._phys
         if self.placed.law == "wire":
             gone = [k for k in idx if not inter[k].isReal]
         else:
-            gone = [k for k in idx if not inter[k].isReal or inter[k].phys.cohesionBroken]
+            gone = [k for k in idx if not inter[k].isReal or phys[k].cohesionBroken]
         for k in gone:
             if inter[k].isReal:
                 a, b = self.placed.bond_body_ids[k]
@@ -41,35 +49,35 @@ class BondReader:
         self.intact[gone] = False
         self.gone.extend(int(k) for k in gone)
 
-    def take_gone(self):
-        """Indices of the bonds YADE broke since the last call (each returned once)."""
-        self.refresh_intact()
+    def take_gone(self, idx=None):
+        """Indices of the bonds (of ``idx``, default all) that YADE broke since the last call
+        (each returned once)."""
+        self.refresh_intact(idx)
         out, self.gone = np.array(self.gone, dtype=np.int64), []
         return out
 
-    def read(self):
-        """(indices, F_n, |F_s|, |M_twist|, |M_bend|) of the intact bonds; F_n < 0 in tension."""
-        idx, f_n, f_s, _, m_t, m_b = self.read_all()
-        return idx, f_n, np.linalg.norm(f_s, axis=1), m_t, m_b
+    def read(self, idx=None):
+        """(indices, F_n, |F_s|, |M_twist|, |M_bend|) of the intact bonds (of ``idx``, default
+        all); F_n < 0 in tension."""
+        idx = np.flatnonzero(self.intact) if idx is None else idx[self.intact[idx]]
+        phys, geom = self._phys, self._geom
+        if self.placed.law == "wire":           # WirePhys carries no moments
+            rows = [(phys[k].normalForce.dot(geom[k].normal), phys[k].shearForce.norm(), 0.0, 0.0)
+                    for k in idx]
+        else:
+            rows = [(phys[k].normalForce.dot(geom[k].normal), phys[k].shearForce.norm(),
+                     phys[k].moment_twist.norm(), phys[k].moment_bending.norm()) for k in idx]
+        a = np.array(rows, dtype=float).reshape(-1, 4)
+        return idx, a[:, 0], a[:, 1], a[:, 2], a[:, 3]
 
-    def read_all(self):
-        """One pass over the intact bonds: (indices, F_n [N], shear force vectors (k, 3) [N],
-        normal force vectors (k, 3) [N], |M_twist|, |M_bend| [N m]); the force on body 2 is
-        the normal plus the shear vector."""
+    def read_forces(self):
+        """(indices, F_n [N], |F| [N]) of the intact bonds; F_n < 0 in tension. YADE keeps the
+        shear force in the contact's tangent plane, so |F|^2 = F_n^2 + |F_s|^2."""
         idx = np.flatnonzero(self.intact)
-        inter = self.interactions
-        moments = self.placed.law != "wire"     # WirePhys carries no moments
-        rows = []
-        for k in idx:                           # index Vector3s: unpacking them is 10x slower
-            i = inter[k]
-            p, n = i.phys, i.geom.normal
-            fn, fs = p.normalForce, p.shearForce
-            rows.append((fn[0], fn[1], fn[2], fs[0], fs[1], fs[2], n[0], n[1], n[2],
-                         p.moment_twist.norm() if moments else 0.0,
-                         p.moment_bending.norm() if moments else 0.0))
-        a = np.array(rows, dtype=float).reshape(-1, 11)
-        f_n = np.einsum("ij,ij->i", a[:, 0:3], a[:, 6:9])
-        return idx, f_n, a[:, 3:6], a[:, 0:3], a[:, 9], a[:, 10]
+        phys, geom = self._phys, self._geom
+        rows = [(phys[k].normalForce.dot(geom[k].normal), phys[k].shearForce.norm()) for k in idx]
+        a = np.array(rows, dtype=float).reshape(-1, 2)
+        return idx, a[:, 0], np.hypot(a[:, 0], a[:, 1])
 
 
 def bond_stiffness_table(placed):

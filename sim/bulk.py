@@ -16,15 +16,20 @@ class BodyTable:
             O.bodies.erase(int(i))
         self.ids = np.setdiff1d(self.ids, np.asarray(ids, dtype=np.int64), assume_unique=True)
 
-    def positions(self, ids):
-        """(len(ids), 3) positions of the given existing bodies."""
+    def all_positions(self):
+        """(len(self.ids), 3) positions of every existing body, in id order."""
         from yade import utils
-        rows = np.searchsorted(self.ids, ids)
         xyz = np.column_stack([np.asarray(utils.coordsAndDisplacements(axis)[0]) for axis in range(3)])
         if len(xyz) != len(self.ids):
             raise RuntimeError(f"BodyTable: {len(self.ids)} bodies known, YADE has {len(xyz)}; "
                                "a body was added or erased behind the table's back")
-        return xyz[rows]
+        return xyz
+
+    def positions(self, ids, all_positions=None):
+        """(len(ids), 3) positions of the given existing bodies, picked from ``all_positions``
+        (one ``all_positions()`` read shared by several callers) or read now."""
+        xyz = self.all_positions() if all_positions is None else all_positions
+        return xyz[np.searchsorted(self.ids, ids)]
 
     def velocities(self, ids):
         """(len(ids), 3) velocities: YADE has no bulk accessor, so one Python pass, indexing

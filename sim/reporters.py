@@ -62,7 +62,7 @@ class State:
     def _read_debris_split_kg(self):
         """(retained, in flight, passed) grain masses; retained: upstream of the barrier's
         installed line (``installed_line_x_m``)."""
-        return self._built.debris.split(installed_line_x_m(self._built.placed))
+        return self._built.debris.split(installed_line_x_m(self._built.placed), self._all_positions())
 
     def _read_debris_masses_kg(self):
         """(mass of every grain, the initial total)."""
@@ -90,25 +90,31 @@ class State:
         from yade import utils
         return utils.kineticEnergy()
 
+    def _all_positions(self):
+        """Every body's position, read in bulk once per report (None without a body table)."""
+        if "_all_positions" not in self._cache:
+            debris = self._built.debris
+            self._cache["_all_positions"] = debris.table.all_positions() if debris is not None else None
+        return self._cache["_all_positions"]
+
     def _read_node_positions_m(self):
         from yade import O
         ids = self._built.placed.body_ids
         if self._built.debris is not None:
-            return self._built.debris.table.positions(ids)
+            return self._built.debris.table.positions(ids, self._all_positions())
         return np.array([tuple(O.bodies[int(i)].state.pos) for i in ids])
 
     def _read_node_displacements_m(self):
         return self.node_positions_m - self._built.placed.net.nodes
 
     def _read_bond_forces(self):
-        """(bond indices, F_n [N, <0 tension], force vectors [N]) of intact bonds."""
+        """(bond indices, F_n [N, <0 tension], |F| [N]) of intact bonds."""
         reader = self._built.bond_reader
         reader.refresh_intact()
-        idx, f_n, shear, normal, _, _ = reader.read_all()
-        return idx, f_n, shear + normal
+        return reader.read_forces()
 
     def _read_debris_positions(self):
-        return self._built.debris.positions()
+        return self._built.debris.positions(self._all_positions())
 
     def _read_debris_velocities(self):
         return self._built.debris.velocities()
@@ -238,8 +244,7 @@ class BondForceReporter(Reporter):
 
     def report(self, state, writer):
         placed = state.placed
-        idx, f_n, vec = state.bond_forces
-        magnitude = np.linalg.norm(vec, axis=1)
+        idx, f_n, magnitude = state.bond_forces
         ends = np.searchsorted(placed.body_ids, placed.bond_body_ids[idx])
         orientation = installed_bond_orientation(placed.net.nodes, ends)
         g = self.name
@@ -487,8 +492,8 @@ class SnapshotReporter(Reporter):
         placed = state.placed
         if placed is not None:
             writer.write_array(f"{base}/node_positions_m", state.node_positions_m, "m")
-            bidx, _, vec = state.bond_forces
+            bidx, _, magnitude = state.bond_forces
             writer.write_array(f"{base}/bond_nodes", np.searchsorted(placed.body_ids, placed.bond_body_ids[bidx]),
                                "1")
-            writer.write_array(f"{base}/bond_force_N", np.linalg.norm(vec, axis=1), "N")
+            writer.write_array(f"{base}/bond_force_N", magnitude, "N")
         self.count += 1

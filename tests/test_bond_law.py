@@ -229,3 +229,47 @@ def test_wire_law_follows_its_strain_stress_curve():
     (e1, s1), (e2, s2) = curve
     expected = area * (s1 + (strain - e1) * (s2 - s1) / (e2 - e1))
     assert rel_err(-inter.phys.normalForce.dot(inter.geom.normal), expected) < 1e-6
+
+
+def test_quiet_bonds_are_read_every_max_interval_while_the_loaded_one_is_followed():
+    """A chain of five bonds, all nodes held, the last node turned steadily: only the last
+    bond bends. It breaks by sigma_max at a utilisation in [1, 1.01), as alone; the four
+    unloaded bonds are read once every ``max_interval`` steps, not at every check the loaded
+    bond needs near its limit."""
+    from yade import O
+    max_interval = 20
+    props = BondProperties(k_n_per_area_N_m3=K_N, sigma_c_Pa=WEAK_SIGMA_C, tau_c_Pa=math.inf)
+    scene = Scene(name="chain", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="chain",
+                                  net_params=(("node_count", 6), ("spacing_m", LENGTH_M),
+                                              ("anchor_edges", ())),
+                                  single_wire=props, breakage_max_interval_steps=max_interval),
+                  run=RunControl(end_time_s=1.0))
+    built = build(scene)
+    for i in built.placed.body_ids:
+        O.bodies[int(i)].state.blockedDOFs = "xyzXYZ"
+    last = built.placed.bond_body_ids[-1]
+    inter = O.interactions[int(last[0]), int(last[1])]
+    O.bodies[int(last[1])].state.angVel = (0, 1.0, 0)
+    steps = 0
+    while inter.isReal:
+        O.step()
+        steps += 1
+        assert steps < 200000, "the bond never broke"
+    log = built.breakage.log.as_array()
+    assert len(log) == 1 and int(log[0, 2]) == len(built.placed.bond_body_ids) - 1
+    assert CRITERIA[int(log[0, 8])] == "sigma_max" and 1.0 <= log[0, 9] / WEAK_SIGMA_C < 1.01
+    quiet_reads_bound = 4 * (steps // max_interval + 2)
+    assert built.breakage.checks > steps / max_interval + 1       # the loaded bond: followed
+    assert built.breakage.bond_reads <= built.breakage.checks + quiet_reads_bound
+
+
+def test_bond_force_read_is_the_force_vector_norm_under_tension_and_shear():
+    """``BondReader.read_forces`` takes |F| from F_n and |F_s| (YADE keeps the shear force in
+    the tangent plane); it must equal the norm of YADE's force vectors."""
+    built, inter, moving = one_bond()
+    drive(moving, 50, vel=(3e-5, 2e-5, 1e-4))          # pull and shear at once
+    idx, f_n, magnitude = built.bond_reader.read_forces()
+    vector = inter.phys.normalForce + inter.phys.shearForce
+    assert f_n[0] < 0 and inter.phys.shearForce.norm() > 0.1 * abs(f_n[0])
+    assert rel_err(magnitude[0], vector.norm()) < 1e-9

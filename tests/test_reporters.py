@@ -392,3 +392,16 @@ def test_a_reporter_sees_nothing_of_the_built_scene_but_its_needs():
     view = CountingState(built=None).view(Needs(0.1))
     with pytest.raises(AttributeError, match="'built'"):
         view.built
+
+
+def test_a_grain_out_of_the_channel_counts_as_passed_before_it_is_removed():
+    """The split does not wait for the removal engine: a grain beyond F3 or above F4 is
+    passed at once, and the three masses still add up to the initial mass."""
+    import types
+    from sim.engines.removal import DebrisAccounting
+    channel = types.SimpleNamespace(length_m=9.0, height_m=2.0)
+    xyz = np.array([[1.0, 0.5, 0.0], [7.0, 0.5, 0.0], [9.5, 0.5, 0.0], [3.0, 2.5, 0.0]])
+    table = types.SimpleNamespace(positions=lambda ids, all_positions=None: xyz[ids])
+    acc = DebrisAccounting(channel, np.arange(4), np.array([1.0, 2.0, 4.0, 8.0]), table)
+    retained, in_flight, passed = acc.split(retained_below_x_m=6.0)
+    assert (retained, in_flight, passed) == (1.0, 2.0, 12.0)

@@ -2,12 +2,15 @@
 
 YADE breaks a bond by itself when its tension or shear alone reaches the limit set on the
 CohFrictPhys (the fast path); ``BondBreakage`` adds the bending and twist terms. It runs from
-a PyRunner labelled ``bond_breakage``. Its interval adapts: after each check the next one is
-scheduled ``margin * (1 - u_max) / rate_max`` steps later, where u is the utilisation
-max(sigma/sigma_c, tau/tau_c) and the rate is the fastest rise of u per step seen between
-the last two checks, never more than ``max_interval_steps`` and never less than 1. A bond
-whose load rises steadily is therefore checked before its utilisation can pass 1 by more
-than ``margin * (1 - u)`` of the way left, and every step once it is close.
+a PyRunner labelled ``bond_breakage`` and checks each bond on its own schedule: after a bond
+is read, its next check is ``margin * (1 - u) / rate`` steps later, where u is its
+utilisation max(sigma/sigma_c, tau/tau_c) and the rate is the fastest rise of u per step that
+any bond showed between its last two reads, never more than ``max_interval_steps`` and never
+less than 1. When that rate grows, every bond's next check is brought forward to match. A
+bond whose load rises steadily, no faster than the fastest seen, is therefore checked before
+its utilisation can pass 1 by more than ``margin * (1 - u)`` of the way left, and every step
+once it is close; the bonds far from their limit are read only every ``max_interval_steps``.
+Every ``max_interval_steps`` all bonds are also looked at for the breaks YADE made itself.
 """
 from dataclasses import dataclass
 
@@ -45,21 +48,27 @@ class BondBreakage:
         self.log = BreakLog([])
         self.checks = 0
         self.bond_reads = 0
-        self._last_iter = None
-        self._last_u = None
-        self.last_sigma_Pa = np.zeros(len(placed.bond_body_ids))   # Eq. 22 at the last check
-        self.last_tau_Pa = np.zeros(len(placed.bond_body_ids))
+        n = len(placed.bond_body_ids)
+        self.next_check_iter = np.zeros(n, dtype=np.int64)     # per bond
+        self.last_read_iter = np.full(n, -1, dtype=np.int64)
+        self.last_u = np.zeros(n)
+        self.u_rate_per_step = np.zeros(n)     # each bond's rise of u between its last two reads
+        self.next_sweep_iter = 0
+        self.last_sigma_Pa = np.zeros(n)       # Eq. 22 at each bond's last check
+        self.last_tau_Pa = np.zeros(n)
+
+    _STATE = ("checks", "bond_reads", "next_check_iter", "last_read_iter", "last_u", "u_rate_per_step",
+              "next_sweep_iter", "last_sigma_Pa", "last_tau_Pa")
 
     def state(self):
-        return {"rows": list(self.log.rows), "checks": self.checks, "bond_reads": self.bond_reads,
-                "last_iter": self._last_iter, "last_u": self._last_u,
-                "last_sigma_Pa": self.last_sigma_Pa, "last_tau_Pa": self.last_tau_Pa}
+        out = {k: getattr(self, k) for k in self._STATE}
+        out["rows"] = list(self.log.rows)
+        return {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in out.items()}
 
     def restore(self, state):
         self.log.rows = list(state["rows"])
-        self.checks, self.bond_reads = state["checks"], state["bond_reads"]
-        self._last_iter, self._last_u = state["last_iter"], state["last_u"]
-        self.last_sigma_Pa, self.last_tau_Pa = state["last_sigma_Pa"], state["last_tau_Pa"]
+        for k in self._STATE:
+            setattr(self, k, state[k])
 
     def _record(self, O, bonds, criteria, sigma, tau):
         if len(bonds) == 0:
@@ -72,14 +81,19 @@ class BondBreakage:
 
     def __call__(self):
         from yade import O
+        now = O.iter
         self.checks += 1
-        native = self.reader.take_gone()
+        due = np.flatnonzero(self.reader.intact & (self.next_check_iter <= now))
+        sweep = now >= self.next_sweep_iter
+        if sweep:
+            self.next_sweep_iter = now + self.max_interval
+        native = self.reader.take_gone(None if sweep else due)
         if len(native):
             sig, tau = self.last_sigma_Pa[native], self.last_tau_Pa[native]
             by_tension = sig / self.placed.sigma_c_Pa[native] >= tau / self.placed.tau_c_Pa[native]
             crit = np.where(by_tension, CRITERIA.index("tension_native"), CRITERIA.index("shear_native"))
             self._record(O, native, crit, sig, tau)
-        idx, f_n, f_s, m_t, m_b = self.reader.read()
+        idx, f_n, f_s, m_t, m_b = self.reader.read(due)
         self.bond_reads += len(idx)
         r = self.placed.bond_radius_m[idx]
         sigma, tau = pb.max_stresses(f_n, f_s, m_t, m_b, r)
@@ -95,14 +109,21 @@ class BondBreakage:
         self._schedule(O, idx, pb.utilisation(sigma, tau, sig_c, tau_c))
 
     def _schedule(self, O, idx, u):
-        full = np.zeros(len(self.placed.bond_body_ids))
-        full[idx] = u
-        interval = self.max_interval
-        if self._last_u is not None and len(idx):
-            steps = max(O.iter - self._last_iter, 1)
-            rate = np.max((full[idx] - self._last_u[idx]) / steps)
-            if rate > 0:
-                room = max(1.0 - np.max(full[idx]), 0.0)
-                interval = int(np.clip(np.floor(self.margin * room / rate), 1, self.max_interval))
-        self._last_u, self._last_iter = full, O.iter
-        O.labeledEngine(self.engine_label).iterPeriod = interval
+        now = O.iter
+        seen = self.last_read_iter[idx] >= 0
+        steps = np.maximum(now - self.last_read_iter[idx], 1)
+        self.u_rate_per_step[idx] = np.where(seen, (u - self.last_u[idx]) / steps, 0.0)
+        self.last_u[idx], self.last_read_iter[idx] = u, now
+        intact = np.flatnonzero(self.reader.intact)
+        rate = float(np.max(self.u_rate_per_step[intact])) if len(intact) else 0.0
+        if rate > 0:      # every bond, from its last read, at the fastest rate now known
+            room = np.maximum(1.0 - self.last_u[intact], 0.0)
+            interval = np.clip(np.floor(self.margin * room / rate), 1, self.max_interval).astype(np.int64)
+        else:
+            interval = np.full(len(intact), self.max_interval, dtype=np.int64)
+        self.next_check_iter[intact] = np.minimum(
+            np.where(self.last_read_iter[intact] == now, now + interval, self.next_check_iter[intact]),
+            self.last_read_iter[intact] + interval)
+        nxt = min(int(self.next_check_iter[intact].min()) if len(intact) else now + self.max_interval,
+                  self.next_sweep_iter)
+        O.labeledEngine(self.engine_label).iterPeriod = max(nxt - now, 1)

@@ -36,29 +36,38 @@ class DebrisAccounting:
         self.passed_count = dict(state["passed_count"])
         self.table = BodyTable()
 
-    def positions(self):
+    def positions(self, all_positions=None):
+        """(indices of the grains still in the scene, their positions); ``all_positions``:
+        a ``BodyTable.all_positions()`` read of this step, if one was made."""
         idx = np.flatnonzero(self.alive)
-        return idx, self.table.positions(self.ids[idx])
+        return idx, self.table.positions(self.ids[idx], all_positions)
 
     def velocities(self):
         idx = np.flatnonzero(self.alive)
         return idx, self.table.velocities(self.ids[idx])
 
+    def outside(self, pos):
+        """(beyond F3, above F4 and not beyond F3) masks of positions ``pos``."""
+        out_end = pos[:, 0] > self.channel.length_m
+        return out_end, (pos[:, 1] > self.channel.height_m) & ~out_end
+
     def __call__(self):
         idx, pos = self.positions()
-        out_end = pos[:, 0] > self.channel.length_m
-        out_top = pos[:, 1] > self.channel.height_m
+        out_end, out_top = self.outside(pos)
         gone = idx[out_end | out_top]
         self.table.erase(self.ids[gone])
         self.alive[gone] = False
         self.passed_mass_kg += float(self.masses[gone].sum())
         self.passed_count["F3"] += int(np.count_nonzero(out_end))
-        self.passed_count["F4"] += int(np.count_nonzero(out_top & ~out_end))
+        self.passed_count["F4"] += int(np.count_nonzero(out_top))
 
-    def split(self, retained_below_x_m=math.inf):
-        """(retained, in_flight, passed) masses in kg; retained: x < ``retained_below_x_m``."""
-        idx, pos = self.positions()
-        upstream = pos[:, 0] < retained_below_x_m
+    def split(self, retained_below_x_m=math.inf, all_positions=None):
+        """(retained, in_flight, passed) masses in kg; retained: x < ``retained_below_x_m``;
+        passed: removed, or out through F3 or F4 since the last removal (so the split does not
+        wait for the removal's interval)."""
+        idx, pos = self.positions(all_positions)
+        out = np.logical_or(*self.outside(pos))
+        upstream = (pos[:, 0] < retained_below_x_m) & ~out
         retained = float(self.masses[idx[upstream]].sum())
-        in_flight = float(self.masses[idx[~upstream]].sum())
-        return retained, in_flight, self.passed_mass_kg
+        in_flight = float(self.masses[idx[~upstream & ~out]].sum())
+        return retained, in_flight, self.passed_mass_kg + float(self.masses[idx[out]].sum())

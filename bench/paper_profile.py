@@ -1,0 +1,138 @@
+"""Where a coupled run's time goes at the paper's scale, during the flow and during impact,
+against bare YADE on the same saved state and step.
+
+    /usr/bin/python3 -m bench.paper_profile [--preset paper] [--flow-s 0.3] [--impact-s 1.2]
+                                            [--window-steps 3000]  -> bench/paper_profile_results.json
+
+The 35 deg mixture (phi 0.4983, Barrier I) is run once to ``--flow-s`` and to ``--impact-s``
+(the debris reaches the net at about 0.9 s) and checkpointed at each. Then fresh processes
+resume each state, with 1 and with 2 OpenMP threads, and run ``--window-steps`` steps with
+YADE's ``O.timingEnabled``: once as built (``project``: every engine, the fluid and the
+exchange) and once with the project's engines and the fluid coupling dead (``bare``: YADE's
+collider, contact laws and integrator on the same bodies, the fluid's last forces held).
+Per run: wall time, particle-steps per second (grains and nodes), each engine's time, and the
+coupling's split of its engine time into gathering the bodies, the exchange (porosity, drag,
+forces) and waiting for the solver."""
+import argparse
+import json
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog", "fluid_coupling")
+
+
+def _scene(preset, out_dir):
+    from sim import debris_impact
+    p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS[preset], "preset": preset,
+         "fluid": "mixture", "out_dir": out_dir}
+    return debris_impact.scene_from_params(p)
+
+
+def _run_to(built, time_s):
+    """Run to the first exchange at or after ``time_s`` and checkpoint there (the fluid's
+    fields written at that exchange, as ``sim.run`` does)."""
+    from yade import O
+    from sim.checkpoint import save_checkpoint
+    unit = built.coupling_interval_steps
+    n = unit * math.ceil((time_s - O.time) / O.dt / unit)
+    built.coupling.write_fields_at_iter = O.iter + n
+    O.run(n, True)
+    save_checkpoint(built)
+
+
+def prepare(preset, out_dir, times_s):
+    """Checkpoints at each of ``times_s``: ``out_dir`` copied to ``out_dir``_<k> after each."""
+    from sim.build import build
+    built = build(_scene(preset, out_dir))
+    for k, t in enumerate(times_s):
+        _run_to(built, t)
+        shutil.copytree(out_dir, f"{out_dir}_{k}")
+    built.coupling.stop()
+    built.writer.close()
+    print(json.dumps({"prepared": list(times_s)}))
+
+
+def measure(preset, out_dir, phase, variant, steps):
+    """One window of ``variant`` ('project' or 'bare') from checkpoint ``phase`` of
+    ``prepare``: put back in ``out_dir`` (the scene names its folder)."""
+    from yade import O
+    from sim.checkpoint import resume
+    shutil.rmtree(out_dir)
+    shutil.copytree(f"{out_dir}_{phase}", out_dir)
+    built = resume(_scene(preset, out_dir))
+    if variant == "bare":
+        for label in PROJECT_ENGINES:
+            O.labeledEngine(label).dead = True
+    unit = built.coupling_interval_steps
+    O.run(unit, True)                      # one exchange, so the solver is warm
+    wall0 = dict(built.coupling.wall)
+    O.timingEnabled = True
+    for e in O.engines:
+        e.execTime, e.execCount = 0, 0
+    steps = unit * max(1, steps // unit)
+    t0 = time.perf_counter()
+    O.run(steps, True)
+    wall = time.perf_counter() - t0
+    bodies = int(built.debris.alive.sum()) + len(built.placed.body_ids)
+    out = {"variant": variant, "time_s": O.time, "steps": steps, "wall_s": wall, "bodies": bodies,
+           "interactions": len(O.interactions), "real_interactions": O.interactions.countReal(),
+           "particle_steps_per_s": bodies * steps / wall, "dt_s": O.dt,
+           "coupling_interval_steps": unit,
+           "engines_s": {e.label: e.execTime * 1e-9 for e in O.engines if e.label},
+           "coupling_s": {k: built.coupling.wall[k] - wall0[k] for k in wall0}}
+    built.coupling.client.kill()
+    built.writer.close()
+    print(json.dumps(out))
+
+
+def _in_process(threads, call):
+    """Run ``call`` in a fresh process; its last line of output, as JSON."""
+    code = f"from bench.paper_profile import *; {call}"
+    proc = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
+                          env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--preset", default="paper")
+    ap.add_argument("--flow-s", type=float, default=0.3)
+    ap.add_argument("--impact-s", type=float, default=1.2)
+    ap.add_argument("--window-steps", type=int, default=3000)
+    ap.add_argument("--out", default=str(pathlib.Path(__file__).with_name("paper_profile_results.json")))
+    ap.add_argument("--states", help="a folder to keep the prepared states in (and reuse them from: "
+                                     "the slow part, which need not run on an idle machine)")
+    ap.add_argument("--prepare-only", action="store_true")
+    a = ap.parse_args(argv)
+    base = a.states or tempfile.mkdtemp(prefix="paper_profile_")
+    phases = {"flow": a.flow_s, "impact": a.impact_s}
+    if not all(os.path.isdir(f"{base}_{k}") for k in range(len(phases))):
+        os.makedirs(base, exist_ok=True)
+        _in_process(1, f"prepare({a.preset!r}, {base!r}, {list(phases.values())!r})")
+    if a.prepare_only:
+        return
+    results = {"preset": a.preset, "scene": "35 deg mixture, phi 0.4983, Barrier I",
+               "date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count(), "phases": {}}
+    for k, (phase, t) in enumerate(phases.items()):
+        rows = {}
+        for threads in (1, 2):
+            for variant in ("project", "bare"):
+                rows[f"{variant}_threads_{threads}"] = _in_process(
+                    threads, f"measure({a.preset!r}, {base!r}, {k}, {variant!r}, {a.window_steps!r})")
+            rows[f"ratio_threads_{threads}"] = (rows[f"project_threads_{threads}"]["wall_s"]
+                                                / rows[f"bare_threads_{threads}"]["wall_s"])
+        results["phases"][phase] = rows
+        print(f"[paper_profile] {phase} (t = {t:g} s): project/bare {rows['ratio_threads_1']:.3f} (1 thread), "
+              f"{rows['ratio_threads_2']:.3f} (2 threads)", flush=True)
+    pathlib.Path(a.out).write_text(json.dumps(results, indent=2))
+    print(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()
