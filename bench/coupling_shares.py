@@ -31,14 +31,15 @@ def main(preset="test", cell_size_m=0.075):
     out = {"preset": preset, "cell_size_m": cell_size_m, "cells": c.mesh.n_cells,
            "bodies": int(len(c.all_ids)), "exchanges": c.exchanges,
            "interval_steps": built.coupling_interval_steps, "wall_total_s": total,
-           "fluid_solver_s": c.wall["fluid_s"], "coupling_own_s": coupling_own,
+           "fluid_solver_s": c.wall["fluid_solver_s"], "fluid_wait_s": c.wall["fluid_wait_s"],
+           "coupling_own_s": coupling_own,
            "coupling_gather_s": c.wall["gather_s"], "coupling_exchange_s": c.wall["exchange_s"],
            "dem_engines_s": dem, "engines_s": engines,
-           "share_fluid": c.wall["fluid_s"] / total, "share_coupling_own": coupling_own / total,
+           "share_fluid": c.wall["fluid_solver_s"] / total, "share_coupling_own": coupling_own / total,
            "share_dem": dem / total,
            "per_exchange_ms": {"gather": 1e3 * c.wall["gather_s"] / c.exchanges,
                                "exchange": 1e3 * c.wall["exchange_s"] / c.exchanges,
-                               "fluid": 1e3 * c.wall["fluid_s"] / c.exchanges}}
+                               "fluid": 1e3 * c.wall["fluid_solver_s"] / c.exchanges}}
     path = pathlib.Path(__file__).with_name("coupling_results.json")
     path.write_text(json.dumps(out, indent=2))
     print(json.dumps(out, indent=2))

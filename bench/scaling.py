@@ -58,14 +58,14 @@ def fluid_point(cell_size_m):
     built = build(debris_impact.scene_from_params(_params(out_dir, fluid="mixture", cell_size_m=cell_size_m)))
     c, interval = built.coupling, built.coupling_interval_steps
     O.run(10 * interval, True)
-    fluid0, own0, n0 = c.wall["fluid_s"], c.wall["gather_s"] + c.wall["exchange_s"], c.exchanges
+    fluid0, own0, n0 = c.wall["fluid_solver_s"], c.wall["gather_s"] + c.wall["exchange_s"], c.exchanges
     t0 = time.perf_counter()
     O.run(EXCHANGES * interval, True)
     wall = time.perf_counter() - t0
     n = c.exchanges - n0
     c.stop()
     print(json.dumps({"cell_size_m": cell_size_m, "cells": int(c.mesh.n_cells), "exchanges": n,
-                      "fluid_s_per_exchange": (c.wall["fluid_s"] - fluid0) / n,
+                      "fluid_s_per_exchange": (c.wall["fluid_solver_s"] - fluid0) / n,
                       "coupling_own_s_per_exchange": (c.wall["gather_s"] + c.wall["exchange_s"] - own0) / n,
                       "wall_s_per_exchange": wall / n}))
 

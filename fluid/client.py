@@ -81,6 +81,7 @@ class FluidClient:
         self.centres = None
         self.volumes = None
         self.time_s = None
+        self.sent_at = None         # perf_counter time of the step sent and not yet received
 
     # ------------------------------------------------------------------ life cycle
     def start(self):
@@ -152,8 +153,16 @@ class FluidClient:
 
         epsf (n,) fluid fraction at target_time_s (ramped linearly from the current one unless
         set_epsf), Ksl (n,) drag coefficient kg/m3/s, Us (n, 3) mean particle velocity m/s."""
+        self.send_step(target_time_s, epsf, Ksl, Us, write=write, set_epsf=set_epsf)
+        return self.receive_step()
+
+    def send_step(self, target_time_s, epsf, Ksl, Us, *, write=False, set_epsf=False):
+        """``step``'s first half: hand the solver its step and return while it runs;
+        ``receive_step`` collects the answer. One step at a time."""
         if self.sock is None:
             raise FluidSolverError("solver not running (start() first)")
+        if self.sent_at is not None:
+            raise FluidSolverError("send_step: the last step's answer was not received yet")
         n = self.n_cells
         e = np.ascontiguousarray(epsf, "<f8").reshape(-1)
         k = np.ascontiguousarray(Ksl, "<f8").reshape(-1)
@@ -166,6 +175,13 @@ class FluidClient:
         payload = struct.pack("<dII", float(target_time_s), flags, 0)
         self._send(STEP, 0, [payload, memoryview(e).cast("B"), memoryview(k).cast("B"),
                              memoryview(u).cast("B")])
+        self.sent_at = t_call
+
+    def receive_step(self):
+        """``step``'s second half: wait for the answer to the step sent, return a FluidState."""
+        if self.sent_at is None:
+            raise FluidSolverError("receive_step: no step was sent")
+        n = self.n_cells
         typ, _, data = self._recv_message(self.step_timeout_s)
         if typ != RESULT:
             self._fail(f"expected RESULT, got message type {typ}")
@@ -176,11 +192,12 @@ class FluidClient:
         a = np.frombuffer(data, "<f8", 9 * n, 24)
         state = FluidState(
             time_s=t, n_fluid_steps=int(nsteps), fluid_wall_s=fluid_s,
-            step_wall_s=time.perf_counter() - t_call,
+            step_wall_s=time.perf_counter() - self.sent_at,
             U=a[0:3 * n].reshape(n, 3), alpha=a[3 * n:4 * n],
             p=a[4 * n:5 * n], p_rgh=a[5 * n:6 * n],
             gradp=a[6 * n:9 * n].reshape(n, 3))
         self.time_s = t
+        self.sent_at = None
         return state
 
     def stop(self, write=False, timeout_s=30.0):
@@ -189,6 +206,8 @@ class FluidClient:
             return
         try:
             if self.sock is not None and self.proc.poll() is None:
+                if self.sent_at is not None:      # the step under way ends first
+                    self.receive_step()
                 self._send(STOP, WRITE_FIELDS if write else 0, [])
                 typ, _, _ = self._recv_message(timeout_s)
                 if typ != BYE:

@@ -67,7 +67,7 @@ def _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint):
     if O.iter % unit:
         return "no checkpoint written (not at an exchange)"
     if built.coupling is not None:
-        built.coupling.client.stop(write=True)     # the solver's fields at this time
+        built.coupling.stop(write=True)     # the solver's fields at this time
     save_checkpoint(built)
     return f"checkpoint and {built.scene.outputs.h5_path} written, continue with sim.checkpoint.resume(scene)"
 

@@ -122,6 +122,32 @@ def test_drag_carries_the_fluid_with_the_particles(tmp_path):
         assert np.abs(st.U[:, 1]).max() < 1e-9
 
 
+def test_a_step_handed_over_and_collected_later_is_the_same_step(tmp_path):
+    """``send_step`` returns while the solver runs and ``receive_step`` collects its answer:
+    the overlapped sequence gives the same fields, to the bit, as ``step``; a second step
+    before the answer is refused."""
+    require_solver()
+    answers = []
+    for name, overlapped in (("a", False), ("b", True)):
+        fc = column_case(tmp_path / name)
+        with FluidClient(fc) as fl:
+            eps, ksl, us = fields(fl.n_cells, epsf=0.6, ksl=50.0, us=(0.0, -0.01, 0.0))
+            for k in range(1, 6):
+                if overlapped:
+                    fl.send_step(0.01 * k, eps, ksl, us)
+                    if k == 1:
+                        with pytest.raises(FluidSolverError, match="not received"):
+                            fl.send_step(0.02, eps, ksl, us)
+                    st = fl.receive_step()
+                else:
+                    st = fl.step(0.01 * k, eps, ksl, us)
+            answers.append((st.time_s, st.U.copy(), st.alpha.copy(), st.p.copy()))
+    (t_a, *a), (t_b, *b) = answers
+    assert t_a == t_b == pytest.approx(0.05)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+
+
 def test_changing_epsf_conserves_water(tmp_path):
     """Grains entering the lower half of the water layer (epsf 1 -> 0.7 in 10 coupling steps)
     push the water up: the water volume, sum epsf*alpha*V, must stay what it was (to the

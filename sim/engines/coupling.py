@@ -2,11 +2,14 @@
 ``Coupling.interval_steps`` DEM steps (PyRunner ``fluid_coupling``, before ``newton``).
 
 Each exchange at time t, for the grains and the barrier nodes (bonds see no fluid):
-  1. positions, velocities and radii in bulk;
-  2. eps_f, Ksl, Us per cell and each body's drag + buoyancy from the fluid state of the
-     previous exchange (``coupling.exchange``: the fluid gets exactly minus the drag);
-  3. the solver advances to t + interval with those fields and returns U, alpha, p, grad p;
-  4. each body's force is held (``O.forces.setPermF``) until the next exchange.
+  1. the solver's U, alpha, p, grad p at t (the answer to the step handed to it at the
+     previous exchange);
+  2. positions, velocities and radii in bulk;
+  3. eps_f, Ksl, Us per cell and each body's drag + buoyancy from that fluid state
+     (``coupling.exchange``: the fluid gets exactly minus the drag);
+  4. the solver is handed its step to t + interval with those fields, and runs it while the
+     DEM steps to there (nothing in between needs its answer);
+  5. each body's force is held (``O.forces.setPermF``) until the next exchange.
 The drag is explicit over the interval: ``check_interval`` refuses, at build and before the
 solver starts, an interval beyond its stability limit (2 tau_p, ``coupling.drag
 .relaxation_time_s``) unless ``Coupling.force_interval``, and warns above tau_p. A solver
@@ -184,27 +187,33 @@ class FluidCoupling:
         self.u_f = np.zeros((n, 3))
         self.alpha = np.asarray(self.case_alpha(), float)
         self.grad_p = np.zeros((n, 3))
-        self.fluid = None         # the solver's answer at the last exchange (FluidState)
         self.last = None          # the last ExchangeResult
+        self.fluid_eps_f = None   # the eps_f that goes with alpha: the one its step was solved to
+        self._sent_eps_f = None
         self.last_ids = np.zeros(0, dtype=np.int64)
         self.error = None
         self.exchanges = 0
         self.initial_water_m3 = math.nan  # the block's pore water as the first exchange fills it
-        self.wall = {"gather_s": 0.0, "exchange_s": 0.0, "fluid_s": 0.0}
+        # the DEM's wall time in the exchange, waiting for the solver; the solver's own
+        self.wall = {"gather_s": 0.0, "exchange_s": 0.0, "fluid_wait_s": 0.0, "fluid_solver_s": 0.0}
         self.write_fields_at_iter = None    # the exchange that ends there writes the fluid's fields
 
     def state(self):
-        """What the next exchange needs besides the solver's fields (written at the same time);
-        None between two exchanges, where the solver's fields are not saved."""
+        """What the next exchange needs besides the solver's fields (written at the same time:
+        the step under way is collected first); None between two exchanges, where the
+        solver's fields are not saved."""
         from yade import O
         if O.iter % self.built.coupling_interval_steps:
             return None
+        if self.error is None:
+            self.collect()
         return {"u_f": self.u_f, "alpha": self.alpha, "grad_p": self.grad_p,
-                "exchanges": self.exchanges, "wall": dict(self.wall),
+                "fluid_eps_f": self.fluid_eps_f, "exchanges": self.exchanges, "wall": dict(self.wall),
                 "initial_water_m3": self.initial_water_m3}
 
     def restore(self, state):
         self.u_f, self.alpha, self.grad_p = state["u_f"], state["alpha"], state["grad_p"]
+        self.fluid_eps_f = state["fluid_eps_f"]
         self.exchanges, self.wall = state["exchanges"], dict(state["wall"])
         self.initial_water_m3 = state["initial_water_m3"]
 
@@ -225,10 +234,15 @@ class FluidCoupling:
         return np.concatenate([alive_grains, self.built.placed.body_ids])
 
     def __call__(self):
+        """One exchange. The solver's step from the last exchange to now ran beside the DEM
+        steps since (its answer is needed only now); the step to the next exchange is handed
+        to it here and runs beside the next DEM steps: the same sequence as waiting for it,
+        the solver's time hidden behind the DEM's when a core is free."""
         from yade import O, Vector3
         import time
         from coupling.exchange import compute_exchange
         try:
+            self.collect()
             t0 = time.perf_counter()
             ids = self._alive()
             table = self.built.debris.table
@@ -240,13 +254,13 @@ class FluidCoupling:
                                   gravity_m_s2=self.scene.gravity_m_s2, fluid=self.spec,
                                   grad_p_Pa_m=self.grad_p, drag=self.settings.drag,
                                   porosity=self.settings.porosity, buoyancy=self.settings.buoyancy)
-            t2 = time.perf_counter()
             if self.exchanges == 0:     # the solver starts from these eps_f and the case's alpha
                 self.initial_water_m3 = float(np.sum(self.alpha * ex.eps_f) * self.mesh.cell_volume_m3)
+                self.fluid_eps_f = ex.eps_f
             write = self.write_fields_at_iter == O.iter + self.built.coupling_interval_steps
-            self.fluid = self.client.step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
-                                          ex.u_s_m_s, set_epsf=self.exchanges == 0, write=write)
-            t3 = time.perf_counter()
+            self.client.send_step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
+                                  ex.u_s_m_s, set_epsf=self.exchanges == 0, write=write)
+            self._sent_eps_f = ex.eps_f     # the solver's eps_f where that step ends
             force = ex.drag_N + ex.buoyancy_N
             for k, i in enumerate(ids):
                 f = force[k]
@@ -254,15 +268,32 @@ class FluidCoupling:
             for i in np.setdiff1d(self.last_ids, ids):   # removed grains keep no force
                 if bodies[int(i)] is not None:
                     O.forces.setPermF(int(i), Vector3(0, 0, 0))
-            self.u_f, self.alpha, self.grad_p = self.fluid.U, self.fluid.alpha, self.fluid.gradp
             self.last, self.last_ids = ex, ids
             self.exchanges += 1
-            t4 = time.perf_counter()
-            for key, dt in (("gather_s", t1 - t0), ("exchange_s", t2 - t1 + t4 - t3), ("fluid_s", t3 - t2)):
-                self.wall[key] += dt
+            t2 = time.perf_counter()
+            self.wall["gather_s"] += t1 - t0
+            self.wall["exchange_s"] += t2 - t1
         except Exception as err:          # noqa: BLE001  (re-raised by sim.run.run)
             self.error = err
             O.pause()
+
+    def collect(self):
+        """Take the solver's answer to the step under way, if one is: the fields the next
+        exchange uses (the solver then stands at the DEM's time, at an exchange)."""
+        import time
+        from yade import O
+        from fluid.client import FluidSolverError
+        if self.client.sent_at is None:
+            return
+        t0 = time.perf_counter()
+        fluid = self.client.receive_step()
+        if abs(fluid.time_s - O.time) > 1e-9 * max(O.time, 1.0):
+            raise FluidSolverError(f"the solver answered for t = {fluid.time_s!r} s at the exchange "
+                                   f"of t = {O.time!r} s")
+        self.u_f, self.alpha, self.grad_p = fluid.U, fluid.alpha, fluid.gradp
+        self.fluid_eps_f = self._sent_eps_f
+        self.wall["fluid_wait_s"] += time.perf_counter() - t0
+        self.wall["fluid_solver_s"] += fluid.fluid_wall_s
 
     def fluid_forces_on_nodes_N(self):
         """(N_nodes, 3) drag + buoyancy on each barrier node at the last exchange."""
@@ -276,13 +307,19 @@ class FluidCoupling:
         return out
 
     def water_volumes_m3(self, barrier_x_m):
-        """(upstream of x, downstream of x) water volume: sum alpha eps_f V over cells."""
-        if self.fluid is None or self.last is None:
+        """(upstream of x, downstream of x) water volume: sum alpha eps_f V over cells, with the
+        solver's latest alpha and the eps_f it was solved with (the previous exchange's)."""
+        if self.fluid_eps_f is None:
             return math.nan, math.nan
-        water = self.fluid.alpha * self.last.eps_f * self.mesh.cell_volume_m3
+        water = self.alpha * self.fluid_eps_f * self.mesh.cell_volume_m3
         x = self.client.centres[:, 0]
         return float(water[x < barrier_x_m].sum()), float(water[x >= barrier_x_m].sum())
 
-    def stop(self):
+    def stop(self, write=False):
+        """Stop the solver. ``write``: at an exchange (a checkpoint), take the answer to the
+        step under way first and have the solver write its fields at this time; otherwise the
+        step under way (it ends past the DEM's last step) is dropped with its answer."""
         if self.client is not None:
-            self.client.stop()
+            if write and self.error is None:
+                self.collect()
+            self.client.stop(write=write)
