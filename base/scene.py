@@ -26,7 +26,7 @@ class Barrier:
 
     ``net_params`` are the builder's keyword arguments as (name, value) pairs. Components:
     single wire (Table 3: 2e8, 1e8 Pa), double twist and cable default to 2x and 4x the
-    single wire. ``breakage_max_interval_steps`` bounds the adaptive check interval.
+    single wire. ``breakage_max_interval_steps`` bounds each bond's check interval.
     ``settle_unbalanced_ratio`` > 0: before the run the net alone settles under gravity to that
     unbalanced-force ratio (``sim.build.settle_barrier``, at most ``settle_max_steps``
     relaxation steps) and the run starts at t = 0 from the net at rest; 0: the net starts

@@ -124,12 +124,20 @@ class State:
         contacts with a grain count: the bottom row touches the bed (a free node pushed into
         it, or a wall, carries force) and bonds join nodes; neither is debris."""
         from yade import O
+        from scipy.spatial import cKDTree
         placed = self._built.placed
         grain = np.zeros(len(O.bodies), bool)
         grain[self._built.debris.ids] = True
         out = np.zeros((len(placed.body_ids), 3))
-        for k, nid in enumerate(placed.body_ids):
-            for i in O.bodies[int(nid)].intrs():
+        _, grain_xyz = self.debris_positions
+        if len(grain_xyz) == 0:
+            return out
+        # only a node within touching distance of a grain can have a contact with one
+        reach_m = (placed.net.node_radius_m + float(self._built.debris_radii_m.max())) * (1 + 1e-9)
+        distance, _ = cKDTree(grain_xyz).query(self.node_positions_m, distance_upper_bound=reach_m)
+        for k in np.flatnonzero(np.isfinite(distance)):
+            nid = int(placed.body_ids[k])
+            for i in O.bodies[nid].intrs():
                 if not i.isReal or not grain[i.id1 if i.id2 == nid else i.id2]:
                     continue
                 f = i.phys.normalForce + i.phys.shearForce

@@ -1,6 +1,6 @@
 """The engines a scene adds beside YADE's own (each a PyRunner by label, ``sim.build``):
 
-    breakage.BondBreakage        Eq. 22's combined criterion at an adaptive interval
+    breakage.BondBreakage        Eq. 22's combined criterion, each bond on its own schedule
     relaxation.KineticDamping    dynamic relaxation's stops at kinetic-energy peaks
     relaxation.StaticCheck       pauses the run once it is at rest
     removal.DebrisAccounting     grains leaving through F3 / F4, the mass accounting
