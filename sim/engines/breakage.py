@@ -121,9 +121,10 @@ class BondBreakage:
             interval = np.clip(np.floor(self.margin * room / rate), 1, self.max_interval).astype(np.int64)
         else:
             interval = np.full(len(intact), self.max_interval, dtype=np.int64)
-        self.next_check_iter[intact] = np.minimum(
-            np.where(self.last_read_iter[intact] == now, now + interval, self.next_check_iter[intact]),
-            self.last_read_iter[intact] + interval)
+        earliest = self.last_read_iter[intact] + interval
+        read_now = self.last_read_iter[intact] == now
+        self.next_check_iter[intact] = np.where(read_now, earliest,
+                                                np.minimum(self.next_check_iter[intact], earliest))
         nxt = min(int(self.next_check_iter[intact].min()) if len(intact) else now + self.max_interval,
                   self.next_sweep_iter)
         O.labeledEngine(self.engine_label).iterPeriod = max(nxt - now, 1)
