@@ -122,6 +122,42 @@ def centre_weights(mesh, positions_m, radii_m):
     return CellWeights(idx, cell[idx], np.ones(idx.size), p.shape[0], mesh.n_cells, inside)
 
 
+@functools.lru_cache(maxsize=8)
+def _rank_tables(n):
+    """The samples' coordinates sorted per axis, and for each axis pair (a, b) the table
+    T[i, j] of how many samples have their a-rank >= i and their b-rank >= j ((n+1, n+1))."""
+    s = _samples(n)
+    rank = np.argsort(np.argsort(s, axis=0, kind="stable"), axis=0, kind="stable")
+    tables = {}
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        m = np.zeros((n + 1, n + 1), np.int64)
+        np.add.at(m, (rank[:, a], rank[:, b]), 1)
+        tables[a, b] = m[::-1, ::-1].cumsum(axis=0).cumsum(axis=1)[::-1, ::-1]
+    return np.sort(s, axis=0), tables
+
+
+def _octant_counts(s, thr):
+    """(k, 8) number of the samples ``s`` beyond the thresholds ``thr`` (k, 3) on each axis,
+    per octant (bit a set: s_a > thr_a; inf: no face on that axis). The same counts as testing
+    every sample, from the per-axis ranks and the pair tables, by inclusion-exclusion; only the
+    particles cut by three faces test their samples against all three at once."""
+    n = s.shape[0]
+    ordered, tables = _rank_tables(n)
+    first = np.column_stack([np.searchsorted(ordered[:, a], thr[:, a], side="right") for a in range(3)])
+    single = n - first                                              # s_a > thr_a
+    pair = {ab: tables[ab][first[:, ab[0]], first[:, ab[1]]] for ab in tables}
+    triple = np.zeros(len(thr), np.int64)
+    corner = np.flatnonzero(np.all(np.isfinite(thr), axis=1))
+    for a in range(0, corner.size, max(1, _CHUNK_POINTS // n)):
+        c = corner[a:a + max(1, _CHUNK_POINTS // n)]
+        triple[c] = np.count_nonzero(np.all(s[None, :, :] > thr[c, None, :], axis=2), axis=1)
+    x, y, z = single.T
+    xy, xz, yz = pair[0, 1], pair[0, 2], pair[1, 2]
+    return np.column_stack([n - x - y - z + xy + xz + yz - triple, x - xy - xz + triple,
+                            y - xy - yz + triple, xy - triple, z - xz - yz + triple,
+                            xz - triple, yz - triple, triple])
+
+
 def divided_weights(mesh, positions_m, radii_m, n_samples=DEFAULT_N_SAMPLES):
     """Weights = fraction of the particle's sample points in each cell (see module docstring)."""
     p, r = _check_particles(positions_m, radii_m)
@@ -144,18 +180,12 @@ def divided_weights(mesh, positions_m, radii_m, n_samples=DEFAULT_N_SAMPLES):
         face = np.array(mesh.origin_m) + (lo[two] + 1) * np.array(mesh.cell_size_m)
         with np.errstate(invalid="ignore"):
             thr = np.where(hi[two] > lo[two], (face - p[idx[two]]) / r[idx[two], None], np.inf)
-        for a in range(0, two.size, step):
-            t = thr[a:a + step]
-            local = ((s[None, :, 0] > t[:, 0, None]).astype(np.int64)
-                     + 2 * (s[None, :, 1] > t[:, 1, None]) + 4 * (s[None, :, 2] > t[:, 2, None]))
-            key = (np.arange(t.shape[0])[:, None] * 8 + local).ravel()
-            counts = np.bincount(key, minlength=t.shape[0] * 8).reshape(-1, 8)
-            row, loc = np.nonzero(counts)
-            g = two[a:a + step][row]
-            ijk = lo[g] + np.column_stack([loc & 1, (loc >> 1) & 1, loc >> 2])
-            rows_p.append(idx[g])
-            rows_c.append(mesh.flat_index(ijk))
-            rows_w.append(counts[row, loc] / n_s)
+        counts = _octant_counts(s, thr)
+        row, loc = np.nonzero(counts)
+        ijk = lo[two[row]] + np.column_stack([loc & 1, (loc >> 1) & 1, loc >> 2])
+        rows_p.append(idx[two[row]])
+        rows_c.append(mesh.flat_index(ijk))
+        rows_w.append(counts[row, loc] / n_s)
     for m in np.unique(span[span > 2]):
         grp = np.flatnonzero(span == m)
         m3 = int(m) ** 3

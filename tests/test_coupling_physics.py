@@ -412,3 +412,23 @@ def test_unknown_names_list_valid_ones():
                                              r"'pressure_gradient'\]"):
         compute_exchange(*args, gravity_m_s2=(0, -9.81, 0), buoyancy="lift")
     assert "none" in POROSITY_METHODS and "none" in BUOYANCY_MODELS
+
+
+def test_divided_weights_are_each_sample_points_cell():
+    """The divided weights of each particle are the shares of its sample points in each cell,
+    counted point by point here (a point outside the box goes to the nearest boundary cell):
+    across one face, an edge or a corner, and for spheres larger than a cell."""
+    from coupling.porosity import divided_weights
+    mesh = BoxMesh((1.0, 0.8, 0.6), (10, 8, 6))
+    p, r = random_particles(np.random.default_rng(7), 300, rmax=0.15)
+    w = divided_weights(mesh, p, r, n_samples=N_S)
+    s = unit_ball_samples(N_S)
+    h = np.array(mesh.cell_size_m)
+    for k in np.flatnonzero(mesh.inside(p)):
+        ijk = np.floor((p[k] + r[k] * s) / h).astype(int)
+        ijk = np.clip(ijk, 0, np.array(mesh.n_cells_xyz) - 1)
+        cells, counts = np.unique(mesh.flat_index(ijk), return_counts=True)
+        mine = w.particle == k
+        order = np.argsort(w.cell[mine])
+        np.testing.assert_array_equal(w.cell[mine][order], cells)
+        np.testing.assert_array_equal(w.weight[mine][order], counts / N_S)
