@@ -209,5 +209,13 @@ def restart_case(case_dir, time_s, rel_tol=1e-8):
         if t > match[0]:
             shutil.rmtree(d)
     cd = case / "system" / "controlDict"
-    cd.write_text(re.sub(r"^startFrom\s+\w+;", "startFrom       latestTime;", cd.read_text(), flags=re.M))
+    text = re.sub(r"^startFrom\s+\w+;", "startFrom       latestTime;", cd.read_text(), flags=re.M)
+    # the solver lengthens its time names as the steps shrink against the time; started again
+    # at its controlDict's precision it would look for a shorter name than the one it wrote
+    name = times[match[0]].name
+    digits = next((k for k in range(1, 18) if f"{match[0]:.{k}g}" == name), None)
+    if digits is not None:
+        text = re.sub(r"^timePrecision\s+(\d+);",
+                      lambda m: f"timePrecision   {max(digits, int(m.group(1)))};", text, flags=re.M)
+    cd.write_text(text)
     return match[0]

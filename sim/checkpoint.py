@@ -15,7 +15,7 @@ import pickle
 import numpy as np
 
 
-STATE_VERSION = 5
+STATE_VERSION = 6
 
 
 def paths(scene, kind="checkpoint"):

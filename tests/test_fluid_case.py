@@ -106,3 +106,21 @@ def test_missing_solver_skips_locally_and_fails_in_ci(tmp_path, monkeypatch):
     monkeypatch.setenv("CI", "true")
     with pytest.raises(outcomes.Failed, match="CI is set"):
         require_solver()
+
+
+def test_restart_takes_the_time_name_the_solver_wrote(tmp_path):
+    """The solver lengthens its time names as its steps shrink against the time (10 digits in
+    controlDict, 12 written at t = 1.2): the restart sets the precision that names the saved
+    directory, so the restarted solver finds it; later directories go."""
+    from fluid.case import restart_case
+    (tmp_path / "system").mkdir()
+    (tmp_path / "system" / "controlDict").write_text(
+        "startFrom       startTime;\ntimePrecision   10;\nwritePrecision  12;\n")
+    t_saved = 1.2005001555900
+    for name in ("0", "1.0999255663", f"{t_saved:.12g}", "1.30050015559"):
+        (tmp_path / name).mkdir()
+    assert f"{t_saved:.10g}" != f"{t_saved:.12g}"
+    assert restart_case(tmp_path, t_saved) == pytest.approx(t_saved, rel=1e-15)
+    text = (tmp_path / "system" / "controlDict").read_text()
+    assert "timePrecision   12;" in text and "startFrom       latestTime;" in text
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != "system") == ["0", "1.0999255663", "1.20050015559"]
