@@ -99,6 +99,28 @@ def _in_process(threads, call):
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+def markdown(results):
+    """The README's table: per phase and thread count, each part's share of the project run's
+    wall time, the run's rate, and its cost against bare YADE on the same state."""
+    cols = [(phase, threads) for phase in results["phases"] for threads in (1, 2)]
+    head = "| part | " + " | ".join(f"{ph}, {th} thread{'s' * (th > 1)}" for ph, th in cols) + " |"
+    lines = [head, "|---" * (len(cols) + 1) + "|"]
+    runs = [results["phases"][ph][f"project_threads_{th}"] for ph, th in cols]
+    bare = [results["phases"][ph][f"bare_threads_{th}"] for ph, th in cols]
+    parts = [k for k in runs[0]["engines_s"] if any(r["engines_s"][k] > 0 for r in runs)]
+    for part in parts:
+        lines.append(f"| `{part}` | " + " | ".join(f"{100 * r['engines_s'][part] / r['wall_s']:.1f} %"
+                                                   for r in runs) + " |")
+    for key in ("gather_s", "exchange_s", "fluid_wait_s", "fluid_solver_s"):
+        lines.append(f"| coupling: {key[:-2].replace('_', ' ')} | "
+                     + " | ".join(f"{100 * r['coupling_s'][key] / r['wall_s']:.1f} %" for r in runs) + " |")
+    lines.append("| ms per step (project) | " + " | ".join(f"{1e3 * r['wall_s'] / r['steps']:.2f}" for r in runs) + " |")
+    lines.append("| ms per step (bare YADE) | " + " | ".join(f"{1e3 * b['wall_s'] / b['steps']:.2f}" for b in bare) + " |")
+    lines.append("| project / bare | " + " | ".join(f"{r['wall_s'] / b['wall_s']:.3f}" for r, b in zip(runs, bare)) + " |")
+    lines.append("| bare M particle-steps/s | " + " | ".join(f"{b['particle_steps_per_s'] / 1e6:.2f}" for b in bare) + " |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--preset", default="paper")
@@ -131,7 +153,7 @@ def main(argv=None):
         print(f"[paper_profile] {phase} (t = {t:g} s): project/bare {rows['ratio_threads_1']:.3f} (1 thread), "
               f"{rows['ratio_threads_2']:.3f} (2 threads)", flush=True)
     pathlib.Path(a.out).write_text(json.dumps(results, indent=2))
-    print(json.dumps(results, indent=2))
+    print(markdown(results))
 
 
 if __name__ == "__main__":
