@@ -2,7 +2,9 @@
 
     make bench        (or /usr/bin/python3 -m bench.run_all [--skip NAME ...])
 
-- dem_overhead: particle-steps per second of the dry pipeline against bare YADE, 1 and 2 threads;
+- dem_overhead: the dry pipeline against bare YADE, interleaved repeats, 1 and 2 threads;
+- paper_profile: where a paper-scale coupled run's time goes, flow and impact, against bare YADE;
+- step_bounds: which contact or the net bounds the step at the paper's scale;
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
 - scaling: DEM cost against the body count, fluid cost against the cell count, exponents;
 - packing: what a packing costs to generate (spheres, iterations, wall time);
@@ -59,6 +61,8 @@ def demo():
 
 PARTS = {
     "dem_overhead": lambda: (_module("dem_overhead"), json.loads((BENCH / "dem_overhead_results.json").read_text()))[1],
+    "paper_profile": lambda: (_module("paper_profile"), json.loads((BENCH / "paper_profile_results.json").read_text()))[1],
+    "step_bounds": lambda: (_module("step_bounds"), json.loads((BENCH / "step_bounds_results.json").read_text()))[1],
     "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),
                                 json.loads((BENCH / "coupling_results.json").read_text()))[1],
     "scaling": lambda: (_module("scaling"), json.loads((BENCH / "scaling_results.json").read_text()))[1],
