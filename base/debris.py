@@ -135,15 +135,15 @@ class Debris:
     """Debris grains: a packing (``DebrisSpec``, packed by ``sim.packing``) and/or hand-placed spheres.
 
     In a channel scene a grain that crosses F3 (x > length) or F4 (y > height) counts as
-    passed from then on, and is removed from the scene every ``removal_interval_steps``
-    (out of the domain it touches nothing; the removal only saves its cost).
+    passed, and is removed from the scene at the next check (every ``removal_interval_steps``:
+    soon, or a grain thrown over F4 could fall back in).
     ``max_impact_speed_m_s`` is the fastest contact the time step must resolve.
     ``initial_velocity_m_s`` is the packing's grains' velocity at the start (loose spheres
     carry their own); it may not exceed ``max_impact_speed_m_s``."""
     packing: DebrisSpec = None
     spheres: tuple = ()
     material: ContactMaterial = DEBRIS
-    removal_interval_steps: int = 500
+    removal_interval_steps: int = 50
     max_impact_speed_m_s: float = 10.0
     initial_velocity_m_s: tuple = (0.0, 0.0, 0.0)
 
