@@ -128,6 +128,7 @@ def test_a_coupled_run_starts_its_solver_on_the_settled_net(tmp_path):
         settled, _, _ = node_state([int(i) for i in free])
         O.run(built.coupling_interval_steps, True)
         assert c.error is None and c.exchanges == 1
+        c.collect()                         # the first step, run beside the DEM's
         assert c.client.time_s == pytest.approx(O.time, rel=1e-9)
         moved, _, _ = node_state([int(i) for i in free])
         # the net stays where it settled: the drag of still air on it is nil
