@@ -32,12 +32,12 @@ def _scene(out_dir):
     return debris_impact.scene_from_params(p)
 
 
-def prepare(out_dir, until_s=1.0):
+def prepare(out_dir):
     from yade import O
     from sim.build import build
     from sim.checkpoint import save_checkpoint
     built = build(_scene(out_dir))
-    O.run(int(until_s / O.dt), True)
+    O.run(int(1.0 / O.dt), True)
     save_checkpoint(built)
     built.writer.close()
 
