@@ -80,7 +80,7 @@ def load(study_dir, results_dir, table=None):
     rows = R.study_rows(study_dir, table)
     out, missing = {}, []
     for line, desc, p, stem in rows:
-        path = R.find_h5(stem, [results_dir])
+        path = R.find_h5(stem, [results_dir, R.kept_folder(study_dir, table)])
         if path is None or not complete(path):       # absent, running or cut short
             missing.append(desc)
             continue

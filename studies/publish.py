@@ -21,17 +21,19 @@ import shutil
 import h5py
 
 from . import runs as R
+from .runs import folder_for
 from .pending import complete
 
 STUDIES_DIR = os.path.dirname(os.path.abspath(__file__))
 
 
 def run_times(study, results, table):
-    """(runs, summed wall s, summed CPU s) over the complete HDF5 files of the table's rows."""
+    """(runs, summed wall s, summed CPU s) over the complete HDF5 files of the table's rows
+    (in the results folder, else kept)."""
     wall = cpu = 0.0
     n = 0
     for _, _, _, stem in R.study_rows(study, table):
-        path = R.find_h5(stem, [results])
+        path = R.find_h5(stem, [results, R.kept_folder(study, table)])
         if path is None or not complete(path):
             continue
         with h5py.File(path, "r", locking=False) as f:
@@ -44,13 +46,6 @@ def run_times(study, results, table):
 def machine():
     cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")), "?")
     return f"{platform.platform()}, {os.cpu_count()} cores ({cpu}), Python {platform.python_version()}"
-
-
-def folder_for(study, kind, table_name):
-    """``<kind>`` for params.table, ``<kind>_<stem>`` for another table (run_study.sh's results
-    folder too)."""
-    stem = os.path.splitext(table_name)[0]
-    return os.path.join(study, kind if stem == "params" else f"{kind}_{stem}")
 
 
 def publish(name, study_wall_s=None, table_name="params.table", jobs=1):

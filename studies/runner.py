@@ -19,7 +19,8 @@ Executors (``EXECUTORS``):
   a job that runs after it (``--wait``: follow it here until it ends).
 - ``none``: lists the rows, their state and the command each would run; runs nothing.
 
-Every executor runs a row through ``run_row``: a row whose HDF5 file is complete is skipped;
+Every executor runs a row through ``run_row``: a row whose HDF5 file is complete (in the results
+folder, or kept: ``--keep``, ``studies.keep``) is skipped;
 one with a checkpoint resumes from it (``resume True``, for scene scripts that take it and
 rows that do not set it); a failed row is reported with its log's tail and the others go on.
 A row holds ``<out>/.runner/<stem>.lock`` while it runs (its scene process inherits it), so a
@@ -29,7 +30,7 @@ process gets SIGTERM when the process that started it dies (it stops between ste
 writes a checkpoint).
 
 Without ``--out``: a study table runs into ``studies/<name>/results/`` (``results_<stem>/`` for a
-table other than the default, ``studies.publish.folder_for``); any other table into the
+table other than the default, ``studies.runs.folder_for``); any other table into the
 current folder, as yade-batch does.
 """
 import argparse
@@ -55,7 +56,7 @@ from base.validate import ParameterError, check_choice
 
 from . import runs as R
 from .pending import complete
-from .publish import folder_for
+from .runs import folder_for
 
 PYTHON = "/usr/bin/python3"   # YADE's interpreter; it starts none of the `yade` launcher's servers
 # scene script (relative to the checkout) -> the module holding its DEFAULTS, PRESETS, scene_from_params
@@ -81,6 +82,12 @@ class Row:
     resumable: bool      # the script takes `resume` and the row leaves it to the runner
     threads: int
     scene_json: str = ""     # the row's scene (Scene.to_json): what its checkpoint must be of
+    kept: str = ""           # its copy in the study's kept folder (studies.keep), "" outside the studies
+    keep: bool = False       # write that copy once the row is done
+
+    @property
+    def done(self):
+        return complete(self.h5) or bool(self.kept) and complete(self.kept)
 
     @property
     def log(self):
@@ -124,8 +131,9 @@ def _script_of(table, study_dir, script):
     return path
 
 
-def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1):
-    """The rows of ``table`` as ``Row`` s, resolved as the scene script will (``studies.runs``)."""
+def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1, keep=False):
+    """The rows of ``table`` as ``Row`` s, resolved as the scene script will (``studies.runs``);
+    ``keep``: a finished row is also written to the study's kept folder (``studies.keep``)."""
     table = os.path.abspath(table)
     if not os.path.isfile(table):
         raise ParameterError(f"table {table!r}: no such file")
@@ -133,9 +141,12 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1):
     script = _script_of(table, study_dir, script)
     mod = importlib.import_module(SCRIPTS[os.path.relpath(script, R.REPO)])
     from sim.checkpoint import paths
+    name = "params.table" if study_dir and table == R.default_table(study_dir) else os.path.basename(table)
+    kept_dir = folder_for(study_dir, "kept", name) if study_dir else ""
+    if keep and not kept_dir:
+        raise ParameterError(f"--keep: {table} is not a study's table; only a study's rows are kept")
     if out_dir is None:
         if study_dir:
-            name = "params.table" if table == R.default_table(study_dir) else os.path.basename(table)
             out_dir = folder_for(study_dir, "results", name)
         else:
             out_dir = os.getcwd()
@@ -157,7 +168,8 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1):
                         h5=os.path.normpath(os.path.join(out_dir, scene.outputs.h5_path)),
                         checkpoint=os.path.normpath(os.path.join(out_dir, paths(scene)[1])),
                         resumable="resume" in mod.DEFAULTS and "resume" not in values, threads=threads,
-                        scene_json=scene.to_json()))
+                        scene_json=scene.to_json(), keep=keep,
+                        kept=os.path.join(kept_dir, os.path.basename(scene.outputs.h5_path)) if kept_dir else ""))
     return Plan(table=table, script=script, out_dir=out_dir, study_dir=study_dir, rows=tuple(rows))
 
 
@@ -236,7 +248,8 @@ def run_row(row, stop=None):
     os.makedirs(os.path.dirname(row.lock), exist_ok=True)
     with open(row.lock, "a") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)   # an earlier attempt at this row stops (and checkpoints) first
-        if complete(row.h5):
+        if row.done:
+            _keep(row)
             return dict(result, status="skipped", wall_s=time.time() - t0)
         if stop is not None and stop.is_set():
             return dict(result, status="stopped", wall_s=time.time() - t0)
@@ -263,6 +276,8 @@ def run_row(row, stop=None):
             status = "done" if ok else ("stopped" if rc == -signal.SIGTERM or (stop is not None and stop.is_set())
                                         else "failed")
             log.write(f"[runner] {status}: exit code {rc} after {child:.1f} s\n")
+            if ok and _keep(row):
+                log.write(f"[runner] kept in {row.kept}\n")
     result.update(status=status, resumed=resume, child_wall_s=child, returncode=rc,
                   wall_s=time.time() - t0)
     if status != "done":
@@ -270,9 +285,18 @@ def run_row(row, stop=None):
     return result
 
 
+def _keep(row):
+    """Write the kept copy of a done row when asked and not there yet; whether it wrote one."""
+    if not row.keep or complete(row.kept) or not complete(row.h5):
+        return False
+    from .keep import keep_run
+    keep_run(row.h5, row.kept)
+    return True
+
+
 def row_state(row):
     """done | running | failed | pending, from the row's files alone (wherever it ran)."""
-    if complete(row.h5):
+    if row.done:
         return "done"
     if os.path.isfile(row.lock):
         with open(row.lock, "a") as f:
@@ -330,7 +354,7 @@ def _report(res):
         print(f"[runner] done {what} in {res['child_wall_s']:.1f} s on {res['host']}"
               + (" (resumed)" if res["resumed"] else ""), flush=True)
     elif res["status"] == "skipped":
-        print(f"[runner] skipped {what}: {res['stem']}.h5 is complete", flush=True)
+        print(f"[runner] skipped {what}: {res['stem']}.h5 is complete (results or kept folder)", flush=True)
     elif res["status"] == "stopped":
         print(f"[runner] stopped {what}: the next run resumes it", flush=True)
     else:
@@ -460,6 +484,8 @@ def executor(name, **options):
 def _row_args(plan_):
     """The options that make ``studies.runner row`` resolve the table as this plan does."""
     args = ["--out", plan_.out_dir, "--script", plan_.script, "--threads", str(plan_.rows[0].threads if plan_.rows else 1)]
+    if any(r.keep for r in plan_.rows):
+        args.append("--keep")
     if plan_.study_dir:
         args += ["--study", os.path.basename(plan_.study_dir)]
     return args
@@ -540,6 +566,8 @@ def main(argv=None):
         p.add_argument("--study", help="the study the table belongs to (default: its folder's)")
         p.add_argument("--script", help="the scene script (default: the study's, or the table's namesake)")
         p.add_argument("--threads", type=int, default=1, help="OMP_NUM_THREADS of each row")
+        p.add_argument("--keep", action="store_true",
+                       help="write each done row to the study's kept folder (studies.keep: commit it)")
     cmds["run"].add_argument("-e", "--executor", default="local", help=f"one of {sorted(EXECUTORS)}")
     cmds["run"].add_argument("-j", "--jobs", type=int, default=1, help="local: rows at a time")
     cmds["run"].add_argument("--scheduler", help="dask: the scheduler's address")
@@ -552,7 +580,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     try:
         lines = [a.line] if a.cmd == "row" else [int(x) for x in a.lines.split(",")] if getattr(a, "lines", None) else None
-        p = plan(a.table, a.out, a.study, a.script, lines, a.threads)
+        p = plan(a.table, a.out, a.study, a.script, lines, a.threads, a.keep)
         if a.cmd == "row":
             stop = threading.Event()
             signal.signal(signal.SIGTERM, _stopper(stop))   # a batch system's stop

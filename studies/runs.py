@@ -53,6 +53,19 @@ def default_table(study_dir):
     return os.path.join(study_dir, "params.table")
 
 
+def folder_for(study, kind, table_name):
+    """``<kind>`` for params.table, ``<kind>_<stem>`` for another table: the folder of its
+    results, reference (``studies.publish``) or kept rows (``studies.keep``)."""
+    stem = os.path.splitext(table_name)[0]
+    return os.path.join(study, kind if stem == "params" else f"{kind}_{stem}")
+
+
+def kept_folder(study_dir, table=None):
+    """Where the rows of ``table`` (None: the study's default) are kept (``studies.keep``)."""
+    default = table is None or os.path.abspath(table) == default_table(study_dir)
+    return folder_for(study_dir, "kept", "params.table" if default else os.path.basename(table))
+
+
 def read_table_raw(path):
     """yade.utils.TableParamReader's parse, without importing YADE: {line number: {column:
     text}} with 1-based file line numbers, ``#`` comments and blank lines skipped, ``=`` the

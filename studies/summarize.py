@@ -6,8 +6,8 @@ STUDY_DIR is ``studies/<name>``; RESULTS_DIR (relative to STUDY_DIR, or absolute
 runs were written (``cd STUDY_DIR/RESULTS_DIR && yade-batch ../params.table ...``) and where
 the figures and ``summary.md`` go. ``--table`` picks another table of the study (e.g.
 ``smoke.table``, relative to STUDY_DIR); ``--runs`` adds folders to look for the HDF5 files
-in; ``--per-run`` also draws every run's own figures (``studies.plot_run``) into
-``RESULTS_DIR/runs/``. Each row of the table names one file (``studies.runs.run_name``);
+in (the table's kept folder, ``studies.keep``, is looked in last); ``--per-run`` also draws
+every run's own figures (``studies.plot_run``) into ``RESULTS_DIR/runs/``. Each row of the table names one file (``studies.runs.run_name``);
 a row without its file is listed as missing, never silently dropped.
 
 Definitions used in the tables and claims
@@ -60,7 +60,7 @@ def summarize(study_dir, results_dir, table=None, extra_dirs=(), per_run=False):
     os.makedirs(out_dir, exist_ok=True)
     table = os.path.join(study_dir, table) if table and not os.path.isabs(table) else (table or R.default_table(study_dir))
     rows = R.study_rows(study_dir, table)
-    search = [out_dir] + [os.path.abspath(d) for d in extra_dirs]
+    search = [out_dir] + [os.path.abspath(d) for d in extra_dirs] + [R.kept_folder(study_dir, table)]
     done, missing = [], []
     for line, desc, p, stem in rows:
         path = R.find_h5(stem, search)

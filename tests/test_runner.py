@@ -83,6 +83,33 @@ def test_a_finished_table_is_skipped(local_run):
     assert before == {r.stem: os.path.getsize(r.log) for r in local_run["rows"]}   # no scene started
 
 
+def test_a_kept_row_holds_what_the_summaries_read_and_counts_as_done(local_run, tmp_path):
+    """--keep writes a done row without its snapshots; a row whose results folder lost its file
+    but whose kept copy is there is done: skipped without starting its scene, summarised the same."""
+    import dataclasses
+    done = local_run["rows"][0]
+    row = dataclasses.replace(done, kept=str(tmp_path / "kept" / os.path.basename(done.h5)), keep=True)
+    assert runner.run_row(row)["status"] == "skipped" and os.path.isfile(row.kept)
+    with h5py.File(done.h5, "r") as full, h5py.File(row.kept, "r") as kept:
+        assert "snapshots" in full and "snapshots" not in kept
+        assert dict(full.attrs).keys() == dict(kept.attrs).keys()
+        names = []
+        full.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) and not n.startswith("snapshots/") else None)
+        assert any(n.startswith("final/") for n in names) and any(n.startswith("series/") for n in names)
+        for name in names:
+            np.testing.assert_array_equal(full[name][()], kept[name][()], err_msg=name)
+            assert dict(full[name].attrs) == dict(kept[name].attrs), name
+    assert os.path.getsize(row.kept) < os.path.getsize(done.h5)
+    lost = dataclasses.replace(row, h5=str(tmp_path / "results" / os.path.basename(done.h5)),
+                               out_dir=str(tmp_path / "results"))
+    assert runner.row_state(lost) == "done"
+    assert runner.run_row(lost)["status"] == "skipped" and not os.path.exists(lost.h5)
+    assert R.metrics(R.load_run(row.kept)) == R.metrics(R.load_run(done.h5))
+    study = os.path.join(R.REPO, "studies", "failure_strength")
+    assert R.kept_folder(study) == os.path.join(study, "kept")
+    assert R.kept_folder(study, os.path.join(study, "design.table")) == os.path.join(study, "kept_design")
+
+
 def test_a_failed_row_is_reported_and_the_others_go_on(tmp_path):
     pytest.importorskip("yade")
     rows = runner.plan(TABLE, str(tmp_path)).rows
