@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from .constants import STANDARD_GRAVITY_M_S2
 from .debris import Debris
 from .families import (BARRIER_TYPES, BOND_LAWS, BUOYANCY_MODELS, DEFAULT_BUOYANCY, DEFAULT_DRAG,
-                       DEFAULT_POROSITY, DRAG_LAWS, FLUID_DOMAINS, POROSITY_METHODS)
+                       DEFAULT_POROSITY, DEFAULT_SMOOTHING, DRAG_LAWS, FLUID_DOMAINS, POROSITY_METHODS,
+                       SMOOTHING_MODELS)
 from .fluid import FluidSpec
 from .geometry import Channel
 from .materials import WALL, BondProperties, ContactMaterial, NodeMaterial
@@ -161,13 +162,16 @@ class RunControl:
 class Coupling:
     """How grains and fluid exchange: every ``interval_steps`` DEM steps (0: the longest whole
     number of steps within the shortest particle relaxation time, ``interval_steps_for``), with
-    the drag law, porosity method and buoyancy model named (``base.families``), in the
+    the drag law, porosity method, buoyancy model and smoothing model named
+    (``base.families``; a smoothing other than "none" over ``smoothing_length_m``), in the
     fluid domain named (``FLUID_DOMAINS``: "channel" or "tank"). An interval beyond the explicit
     drag's stability limit is refused unless ``force_interval`` (``check_interval``)."""
     interval_steps: int = 0
     drag: str = DEFAULT_DRAG
     porosity: str = DEFAULT_POROSITY
     buoyancy: str = DEFAULT_BUOYANCY
+    smoothing: str = DEFAULT_SMOOTHING
+    smoothing_length_m: float = 0.0
     domain: str = "channel"
     step_timeout_s: float = 60.0
     force_interval: bool = False
@@ -177,6 +181,12 @@ class Coupling:
         check_choice("coupling.drag", self.drag, DRAG_LAWS.names())
         check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
         check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
+        check_choice("coupling.smoothing", self.smoothing, SMOOTHING_MODELS.names())
+        non_negative("coupling.smoothing_length_m", self.smoothing_length_m)
+        if (self.smoothing == "none") != (self.smoothing_length_m == 0):
+            raise ParameterError(f"coupling.smoothing={self.smoothing!r} with smoothing_length_m="
+                                 f"{self.smoothing_length_m!r}: a smoothing model needs a length > 0, "
+                                 f"and 'none' takes none (0)")
         check_choice("coupling.domain", self.domain, FLUID_DOMAINS.names())
 
 

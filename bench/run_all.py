@@ -6,6 +6,7 @@
 - paper_profile: where a paper-scale coupled run's time goes, flow and impact, against bare YADE;
 - step_bounds: which contact or the net bounds the step at the paper's scale;
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
+- smoothing: what each smoothing model of the exchange fields costs per exchange (paper mesh);
 - scaling: DEM cost against the body count, fluid cost against the cell count, exponents;
 - packing: what a packing costs to generate (spheres, iterations, wall time);
 - memory: peak resident memory of each preset's coupled scene, solver included;
@@ -65,6 +66,7 @@ PARTS = {
     "step_bounds": lambda: (_module("step_bounds"), json.loads((BENCH / "step_bounds_results.json").read_text()))[1],
     "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),
                                 json.loads((BENCH / "coupling_results.json").read_text()))[1],
+    "smoothing": lambda: (_module("smoothing"), json.loads((BENCH / "smoothing_results.json").read_text()))[1],
     "scaling": lambda: (_module("scaling"), json.loads((BENCH / "scaling_results.json").read_text()))[1],
     "packing": lambda: (_module("packing"), json.loads((BENCH / "packing_results.json").read_text()))[1],
     "memory": lambda: (_module("memory"), json.loads((BENCH / "memory_results.json").read_text()))[1],

@@ -5,6 +5,7 @@ and their defaults are declared in ``base.families``; these modules fill them:
                    literal Eq. 9), di_felice, wen_yu, none
     porosity.py    POROSITY_METHODS: divided (default), centre, none; fluid_fraction()
     buoyancy.py    BUOYANCY_MODELS: archimedes (default), pressure_gradient, none
+    smoothing.py   SMOOTHING_MODELS: none (default), implicit_diffusion (over a length)
     mapping.BoxMesh                        points -> blockMesh cells, verify_cells()
     exchange.compute_exchange              eps_f, Ksl, Us per cell; drag, buoyancy per particle
     drag.relaxation_time_s, coupling_interval_ok

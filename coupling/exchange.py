@@ -17,6 +17,11 @@ Then the drag the fluid feels in the solver, -Ksl (U - Us) per unit volume, sums
                                  = sum_i c_i (U_i - u_i) = sum_i F_i,
 so the fluid gets exactly minus the particles' drag, to rounding, for any weights summing to 1.
 
+Smoothing (smoothing.py, "none" by default) replaces eps_f, Ksl V and Ksl V Us by their smoothed
+fields before use: the particles see the smoothed eps_f, and the sums of Ksl V and Ksl V Us are
+kept, so the fluid's drag still sums to minus the particles' where U is uniform over the
+smoothing length (elsewhere they differ by sum_c (Ksl* - Ksl)_c V U_c).
+
 Model B (SPEC): only the drag is exchanged, and it carries the whole fluid-particle force
 (drag.py); the solver keeps the full rho g, which together with eps_f rho g is the reaction of
 archimedes buoyancy (buoyancy.py). Particles whose centre is
@@ -27,19 +32,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from base.families import (BUOYANCY_MODELS, DEFAULT_BUOYANCY, DEFAULT_DRAG, DEFAULT_POROSITY,
-                           DRAG_LAWS, POROSITY_METHODS)
+                           DEFAULT_SMOOTHING, DRAG_LAWS, POROSITY_METHODS)
 from base.validate import ParameterError, check_range
 
 from .buoyancy import mixture_density
 from .drag import particle_drag_coefficient
 from .porosity import DEFAULT_N_SAMPLES, fluid_fraction, particle_volumes_m3
+from .smoothing import smoother
 
 
 @dataclass
 class ExchangeResult:
     # per cell (solver order)
     eps_f: np.ndarray               # (n,) clamped to [eps_f_min, 1]: send to the solver
-    eps_f_unclamped: np.ndarray     # (n,)
+    eps_f_unclamped: np.ndarray     # (n,) before clamping and smoothing
     k_sl_kg_m3_s: np.ndarray        # (n,) Ksl = sum_i w_ic V_p k_i / V_cell
     u_s_m_s: np.ndarray             # (n, 3) Ksl-weighted mean particle velocity (0 where Ksl = 0)
     # per particle
@@ -74,15 +80,16 @@ def _cell_field(name, value, n, k=None):
 def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha, *,
                      gravity_m_s2, fluid=None, grad_p_Pa_m=None, drag=DEFAULT_DRAG,
                      porosity=DEFAULT_POROSITY, buoyancy=DEFAULT_BUOYANCY, eps_f_min=None,
-                     n_samples=DEFAULT_N_SAMPLES):
+                     n_samples=DEFAULT_N_SAMPLES, smoothing=DEFAULT_SMOOTHING, smoothing_length_m=0.0):
     """Exchange fields and particle forces (see the module docstring).
 
     mesh: mapping.BoxMesh; u_f_m_s (n, 3), alpha (n,), grad_p_Pa_m (n, 3) per cell in solver
     order (FluidState.U, .alpha, .gradp); fluid: fluid.FluidSpec (phases, eps_f_min; default
-    FluidSpec()); drag, porosity, buoyancy: registry names."""
+    FluidSpec()); drag, porosity, buoyancy, smoothing: registry names."""
     drag_fn = DRAG_LAWS.get(drag)                 # unknown names fail before any work
     POROSITY_METHODS.get(porosity)
     buoy_fn = BUOYANCY_MODELS.get(buoyancy)
+    smooth = smoother(smoothing, mesh, smoothing_length_m)
     if fluid is None:
         from base.fluid import FluidSpec
         fluid = FluidSpec()
@@ -97,6 +104,7 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
         raise ParameterError(f"gravity_m_s2={gravity_m_s2!r}: needs 3 components")
 
     por = fluid_fraction(mesh, positions_m, radii_m, porosity, eps_min, n_samples)
+    eps_f = smooth(por.eps_f)          # a weighted mean of the clamped field: stays in [eps_min, 1]
     w = por.weights
     r = np.asarray(radii_m, float).reshape(-1)
     u_p = np.asarray(velocities_m_s, float).reshape(-1, 3)
@@ -107,7 +115,7 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
 
     rho_c = mixture_density(a, fluid.water.rho_kg_m3, fluid.air.rho_kg_m3)
     mu_c = a * fluid.water.mu_Pa_s + (1 - a) * fluid.air.mu_Pa_s
-    eps_p = w.gather(1.0 - por.eps_f)
+    eps_p = w.gather(1.0 - eps_f)
     rho_i, mu_i = w.gather(rho_c), w.gather(mu_c)
     u_seen = w.gather(u_f)
 
@@ -122,8 +130,8 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     drag_N = c[:, None] * (u_seen - u_p)
 
     v_cell = mesh.volumes()
-    kv = w.scatter(c)                                         # Ksl V_cell
-    kvu = w.scatter(c[:, None] * u_p)
+    kv = smooth(w.scatter(c))                                 # Ksl V_cell
+    kvu = smooth(w.scatter(c[:, None] * u_p))
     u_s = np.zeros((n, 3))
     pos = kv > 0
     u_s[pos] = kvu[pos] / kv[pos, None]
@@ -133,6 +141,6 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     if ins.any():
         buoy[ins] = buoy_fn(v_p[ins], rho_i[ins], None if gp_i is None else gp_i[ins], g)
 
-    return ExchangeResult(por.eps_f, por.eps_f_unclamped, kv / v_cell, u_s, drag_N, buoy, k_drag,
+    return ExchangeResult(eps_f, por.eps_f_unclamped, kv / v_cell, u_s, drag_N, buoy, k_drag,
                           np.where(ins, eps_p, 0.0), re, u_seen, ins, por.n_outside,
                           por.n_clamped, w, v_cell, u_f)

@@ -53,7 +53,8 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 snapshot_interval_s=0.25, out_dir=".", tag="",
                 fluid="dry", cell_size_m=0.15, coupling_interval_steps=Coupling.interval_steps,
                 drag_law=Coupling.drag, porosity_method=Coupling.porosity,
-                buoyancy_model=Coupling.buoyancy, fluid_max_co=0.5,
+                buoyancy_model=Coupling.buoyancy, smoothing_model=Coupling.smoothing,
+                smoothing_length_m=Coupling.smoothing_length_m, fluid_max_co=0.5,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
                 initial_speed_m_s=0.0, force_coupling_interval=False,
@@ -113,6 +114,7 @@ def scene_from_params(p):
                           surface_tension_N_m=p["surface_tension_N_m"])
         coupling = Coupling(interval_steps=p["coupling_interval_steps"], drag=p["drag_law"],
                             porosity=p["porosity_method"], buoyancy=p["buoyancy_model"],
+                            smoothing=p["smoothing_model"], smoothing_length_m=p["smoothing_length_m"],
                             force_interval=p["force_coupling_interval"])
     name = (f"debris_impact_{p['preset']}_{p['fluid']}_theta{p['slope_deg']:g}_phi{p['solid_fraction']:g}"
             f"_{p['barrier_type']}{p['tag']}")

@@ -253,7 +253,9 @@ class FluidCoupling:
             ex = compute_exchange(self.mesh, pos, vel, radii, self.u_f, self.alpha,
                                   gravity_m_s2=self.scene.gravity_m_s2, fluid=self.spec,
                                   grad_p_Pa_m=self.grad_p, drag=self.settings.drag,
-                                  porosity=self.settings.porosity, buoyancy=self.settings.buoyancy)
+                                  porosity=self.settings.porosity, buoyancy=self.settings.buoyancy,
+                                  smoothing=self.settings.smoothing,
+                                  smoothing_length_m=self.settings.smoothing_length_m)
             if self.exchanges == 0:     # the solver starts from these eps_f and the case's alpha
                 self.initial_water_m3 = float(np.sum(self.alpha * ex.eps_f) * self.mesh.cell_volume_m3)
                 self.fluid_eps_f = ex.eps_f

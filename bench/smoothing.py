@@ -1,0 +1,61 @@
+"""What each smoothing model (coupling/smoothing.py) costs per exchange: ``compute_exchange``
+on the paper's mesh (9 x 2 x 1.2 m in 0.15 m cells: 6,240 cells) with its 6,748 grains packed
+at phi 0.4983 in the block (random centres: the cost does not depend on the packing), divided
+porosity, for each smoothing model; the smoothing's own time alone as well.
+
+    /usr/bin/python3 -m bench.smoothing     -> bench/smoothing_results.json
+"""
+import json
+import pathlib
+import time
+
+import numpy as np
+
+from coupling import BoxMesh, compute_exchange
+from coupling.smoothing import smoother
+
+REPEATS = 20
+LENGTH_M = 0.15          # one cell
+MESH = BoxMesh((9.0, 2.0, 1.2), (60, 13, 8))
+GRAINS = 6748
+BLOCK_M = (1.2, 1.05, 1.2)   # Table 1's block, at the upstream end
+
+
+def _interleaved_median_s(fns):
+    """{name: median s} of the callables run in turn, REPEATS rounds (after one warm-up each)."""
+    times = {k: [] for k in fns}
+    for fn in fns.values():
+        fn()
+    for _ in range(REPEATS):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    return {k: float(np.median(v)) for k, v in times.items()}
+
+
+def main():
+    rng = np.random.default_rng(0)
+    radii = np.where(rng.uniform(size=GRAINS) < 0.5, 0.02, 0.04)
+    pos = rng.uniform(0.05, 1.0, (GRAINS, 3)) * np.array(BLOCK_M)
+    vel = rng.normal(size=(GRAINS, 3))
+    u = rng.normal(size=(MESH.n_cells, 3))
+    alpha = np.ones(MESH.n_cells)
+    field, vec = rng.uniform(size=MESH.n_cells), rng.normal(size=(MESH.n_cells, 3))
+    models = {"none": 0.0, "implicit_diffusion": LENGTH_M}
+    exchange = _interleaved_median_s({
+        name: (lambda name=name, length=length: compute_exchange(
+            MESH, pos, vel, radii, u, alpha, gravity_m_s2=(5.6, -8.0, 0.0), smoothing=name,
+            smoothing_length_m=length)) for name, length in models.items()})
+    fields = _interleaved_median_s({   # eps_f, Ksl V, Ksl V Us: what one exchange smooths
+        name: (lambda s=smoother(name, MESH, length): (s(field), s(field), s(vec))) for name, length in models.items()})
+    out = {"mesh_cells": MESH.n_cells, "grains": GRAINS, "length_m": LENGTH_M, "repeats": REPEATS,
+           "models": {name: {"exchange_ms": 1e3 * exchange[name], "smoothing_ms_per_exchange": 1e3 * fields[name]}
+                      for name in models}}
+    path = pathlib.Path(__file__).with_name("smoothing_results.json")
+    path.write_text(json.dumps(out, indent=2))
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
