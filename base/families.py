@@ -7,7 +7,6 @@ DRAG_LAWS = Registry("drag law", provider="coupling.drag")
 POROSITY_METHODS = Registry("porosity method", provider="coupling.porosity")
 BUOYANCY_MODELS = Registry("buoyancy model", provider="coupling.buoyancy")
 SMOOTHING_MODELS = Registry("smoothing model", provider="coupling.smoothing")
-FLUID_DOMAINS = Registry("fluid domain", provider="sim.engines.coupling")
 BARRIER_TYPES = Registry("barrier type", provider="barrier_builders.barrier_types")
 BOND_LAWS = ("parallel_bond", "wire")      # barrier_builders.place
 

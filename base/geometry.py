@@ -25,8 +25,9 @@ class Channel:
         check_range("channel.slope_deg", self.slope_deg, 0.0, 90.0, hi_open=True)
         check_range("channel.block_length_m", self.block_length_m, hi=self.length_m)
         check_range("channel.block_height_m", self.block_height_m, hi=self.height_m)
-        check_range("channel.barrier_x_m", self.barrier_x_m, lo=self.block_length_m,
-                    hi=self.length_m, lo_open=True, hi_open=True)
+        # where a barrier stands: between the block and F3 (strictly, when the scene has
+        # one: Scene checks); a tank without a barrier may be filled by its block
+        check_range("channel.barrier_x_m", self.barrier_x_m, lo=self.block_length_m, hi=self.length_m)
 
     def gravity_m_s2(self):
         """g = 9.81 (sin theta, -cos theta, 0) m/s^2."""

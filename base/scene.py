@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from .constants import STANDARD_GRAVITY_M_S2
 from .debris import Debris
 from .families import (BARRIER_TYPES, BOND_LAWS, BUOYANCY_MODELS, DEFAULT_BUOYANCY, DEFAULT_DRAG,
-                       DEFAULT_POROSITY, DEFAULT_SMOOTHING, DRAG_LAWS, FLUID_DOMAINS, POROSITY_METHODS,
+                       DEFAULT_POROSITY, DEFAULT_SMOOTHING, DRAG_LAWS, POROSITY_METHODS,
                        SMOOTHING_MODELS)
 from .fluid import FluidSpec
 from .geometry import Channel
@@ -82,14 +82,21 @@ class PointLoad:
             raise ParameterError(f"point_load.force_N={self.force_N!r}: must be a finite (Fx, Fy, Fz)")
 
 
-WALL_FACES = ("bed", "left", "side_near", "side_far")
+WALL_FACES = ("bed", "left", "side_near", "side_far", "end")
+CHANNEL_FACES = WALL_FACES[:4]        # F3 open: the paper's flume
+TANK_FACES = WALL_FACES               # F3 closed too: a closed flume or a tank
 
 
 @dataclass(frozen=True)
 class Walls:
-    """The channel's rigid frictional walls (SPEC "Frame": F1 bed, F2 left, F5/F6 sides)."""
-    faces: tuple = WALL_FACES
+    """The channel's rigid frictional walls (SPEC "Frame": F1 bed, F2 left, F5/F6 sides; "end"
+    closes F3, x = length_m, for the grains and, in a coupled scene, the fluid: a tank)."""
+    faces: tuple = CHANNEL_FACES
     material: ContactMaterial = WALL
+
+    @property
+    def closed_end(self):
+        return "end" in self.faces
 
     def __post_init__(self):
         for face in self.faces:
@@ -163,16 +170,16 @@ class Coupling:
     """How grains and fluid exchange: every ``interval_steps`` DEM steps (0: the longest whole
     number of steps within the shortest particle relaxation time, ``interval_steps_for``), with
     the drag law, porosity method, buoyancy model and smoothing model named
-    (``base.families``; a smoothing other than "none" over ``smoothing_length_m``), in the
-    fluid domain named (``FLUID_DOMAINS``: "channel" or "tank"). An interval beyond the explicit
-    drag's stability limit is refused unless ``force_interval`` (``check_interval``)."""
+    (``base.families``; a smoothing other than "none" over ``smoothing_length_m``). The fluid's
+    domain is the channel's box with the scene's walls (F3 open unless ``Walls`` closes it).
+    An interval beyond the explicit drag's stability limit is refused unless
+    ``force_interval`` (``check_interval``)."""
     interval_steps: int = 0
     drag: str = DEFAULT_DRAG
     porosity: str = DEFAULT_POROSITY
     buoyancy: str = DEFAULT_BUOYANCY
     smoothing: str = DEFAULT_SMOOTHING
     smoothing_length_m: float = 0.0
-    domain: str = "channel"
     step_timeout_s: float = 60.0
     force_interval: bool = False
 
@@ -187,7 +194,6 @@ class Coupling:
             raise ParameterError(f"coupling.smoothing={self.smoothing!r} with smoothing_length_m="
                                  f"{self.smoothing_length_m!r}: a smoothing model needs a length > 0, "
                                  f"and 'none' takes none (0)")
-        check_choice("coupling.domain", self.domain, FLUID_DOMAINS.names())
 
 
 @dataclass(frozen=True)
@@ -220,6 +226,10 @@ class Scene:
                                  "settles the net itself; settle only before a dynamic run (0)")
         if self.walls is not None and self.channel is None:
             raise ParameterError("walls need a channel (they are its faces)")
+        ch = self.channel
+        if self.barrier is not None and ch is not None and not ch.block_length_m < ch.barrier_x_m < ch.length_m:
+            raise ParameterError(f"channel.barrier_x_m={ch.barrier_x_m!r}: a barrier stands between the block "
+                                 f"and F3, allowed range is ({ch.block_length_m:g}, {ch.length_m:g})")
         if (self.fluid is None) != (self.coupling is None):
             raise ParameterError("fluid and coupling come together: give both or neither")
         if self.fluid is not None and (self.channel is None or self.debris is None):

@@ -157,13 +157,19 @@ def channel_cells(channel, cell_size_m):
                  for L in (channel.length_m, channel.height_m, channel.width_m))
 
 
-def write_channel_case(case_dir, channel, fluid=None, *, water_in_block=True, epsf=None,
-                       Ksl=None, Us=None, end_time_s=None, n_procs=2, run_blockmesh=True):
+def block_water_box(channel):
+    """The debris block, where a channel case's water starts: ((x0, x1), (y0, y1), (z0, z1))."""
+    return ((0.0, channel.block_length_m), (0.0, channel.block_height_m), (0.0, channel.width_m))
+
+
+def write_channel_case(case_dir, channel, fluid=None, *, water_in_block=True, closed_end=False,
+                       epsf=None, Ksl=None, Us=None, end_time_s=None, n_procs=2, run_blockmesh=True):
     """The channel of SPEC "Frame": box L3 x H x W, x down the slope, y normal to the bed.
 
     F1 bed (y = 0), F2 upstream end (x = 0), F5/F6 side walls (z = 0, W): no-slip walls;
     F3 (x = L3) an open end at p = 0 (a free outfall: water and grains leave the channel
-    there; air may come back in), F4 (y = H) atmosphere. Gravity channel.gravity_m_s2().
+    there; air may come back in), or a wall too with ``closed_end`` (a tank); F4 (y = H)
+    atmosphere. Gravity channel.gravity_m_s2().
     F3 is not the SPEC's zero-gradient outlet: zero-gradient pressure and velocity together
     leave the outlet flux undetermined, and the air at F3 ran away in coupled impacts.
     Water initially fills the debris block [0, L1] x [0, H1] x [0, W] (exact cell fractions)."""
@@ -171,16 +177,13 @@ def write_channel_case(case_dir, channel, fluid=None, *, water_in_block=True, ep
     n = channel_cells(channel, fluid.cell_size_m)
     patches = {
         "xmin": Patch("upstream", "wall"),
-        "xmax": Patch("outlet", "pressure", p_Pa=0.0, inlet_alpha=0.0),
+        "xmax": Patch("end", "wall") if closed_end else Patch("outlet", "pressure", p_Pa=0.0, inlet_alpha=0.0),
         "ymin": Patch("bed", "wall"),
         "ymax": Patch("atmosphere", "atmosphere"),
         "zmin": Patch("side_z0", "wall"),
         "zmax": Patch("side_zW", "wall"),
     }
-    boxes = ()
-    if water_in_block:
-        boxes = (((0.0, channel.block_length_m), (0.0, channel.block_height_m),
-                  (0.0, channel.width_m)),)
+    boxes = (block_water_box(channel),) if water_in_block else ()
     return write_box_case(case_dir, (channel.length_m, channel.height_m, channel.width_m), n,
                           channel.gravity_m_s2(), fluid, patches, water_boxes=boxes, epsf=epsf,
                           Ksl=Ksl, Us=Us, end_time_s=end_time_s, n_procs=n_procs,

@@ -4,11 +4,13 @@ import numpy as np
 
 
 def add_walls(channel, walls, material_id):
-    """Infinite planes at the named faces (bed y=0, left x=0, sides z=0 and z=W); their ids."""
+    """Infinite planes at the named faces (bed y=0, left x=0, sides z=0 and z=W, end x=L3);
+    their ids."""
     from yade import utils
     from yade import O
     where = {"bed": ((0, 0, 0), 1), "left": ((0, 0, 0), 0),
-             "side_near": ((0, 0, 0), 2), "side_far": ((0, 0, channel.width_m), 2)}
+             "side_near": ((0, 0, 0), 2), "side_far": ((0, 0, channel.width_m), 2),
+             "end": ((channel.length_m, 0, 0), 0)}
     ids = {}
     for face in walls.faces:
         pos, axis = where[face]

@@ -42,6 +42,10 @@ def test_barrier_outside_the_channel_or_taller_than_the_domain():
     refused(lambda: Channel(barrier_x_m=12.0), "barrier_x_m", "12.0", "allowed range")
     refused(lambda: debris_impact.scene_from_params(impact_params(barrier_height_m=5.0)),
             "barrier_height_m", "5.0", "allowed range")
+    # a tank may be filled by its block, but a barrier stands strictly between block and F3
+    full = Channel(length_m=2.0, block_length_m=2.0, barrier_x_m=2.0)
+    Scene.in_channel(full)
+    refused(lambda: Scene.in_channel(full, barrier=Barrier()), "barrier_x_m", "2.0", "(2, 2)")
 
 
 def test_node_spacing_below_a_node_diameter():

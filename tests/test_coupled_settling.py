@@ -22,7 +22,7 @@ import fluid
 from base.debris import Debris, LooseSphere
 from base.fluid import FluidSpec, Phase
 from base.geometry import Channel
-from base.scene import Coupling, RunControl, Scene, Walls
+from base.scene import TANK_FACES, Coupling, RunControl, Scene, Walls
 from coupling.drag import drag_law, koch_hill_f0
 from sim.build import build
 
@@ -50,17 +50,16 @@ def predicted_slip(law, mu, rho_f, eps_p):
 
 def settle(mu, sim_time_s, tmp_path, law="koch_hill", interval_steps=20):
     from yade import O
-    # a tank (closed at F3 too) of liquid up to 0.75 m, air above: the atmosphere patch must
-    # see air (its p_rgh = 0 is the air's hydrostatics); the liquid spans the tank's length
-    # to within 0.1 mm (Channel wants the block shorter than the channel)
-    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
-                 block_height_m=0.75, barrier_x_m=0.59995)
+    # a tank (closed at F3 too) of liquid up to 0.75 m over its whole length, air above: the
+    # atmosphere patch must see air (its p_rgh = 0 is the air's hydrostatics)
+    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.6,
+                 block_height_m=0.75, barrier_x_m=0.6)
     spec = FluidSpec(water=Phase("water", 1000.0, mu), cell_size_m=0.15)
     scene = Scene.in_channel(ch, name="settling",
                              debris=Debris(spheres=(LooseSphere((0.3, 0.6, 0.15), D / 2),),
                                            max_impact_speed_m_s=0.5),
-                             walls=Walls(), fluid=spec,
-                             coupling=Coupling(interval_steps=interval_steps, drag=law, domain="tank"),
+                             walls=Walls(faces=TANK_FACES), fluid=spec,
+                             coupling=Coupling(interval_steps=interval_steps, drag=law),
                              run=RunControl(end_time_s=sim_time_s))
     scene = dataclasses.replace(scene, outputs=dataclasses.replace(scene.outputs, h5_path=str(tmp_path / "s.h5")))
     built = build(scene)
@@ -101,15 +100,15 @@ def start_in_tank(rho_p, mu, tmp_path, sim_time_s):
     the liquid more than the grain's own physics does."""
     from yade import O
     from base.materials import ContactMaterial
-    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
-                 block_height_m=0.75, barrier_x_m=0.59995)
+    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.6,
+                 block_height_m=0.75, barrier_x_m=0.6)
     spec = FluidSpec(water=Phase("water", 1000.0, mu), cell_size_m=0.05)
     scene = Scene.in_channel(ch, name="tank",
                              debris=Debris(spheres=(LooseSphere((0.3, 0.6, 0.15), D / 2),),
                                            material=ContactMaterial(density_kg_m3=rho_p),
                                            max_impact_speed_m_s=0.5),
-                             walls=Walls(), fluid=spec,
-                             coupling=Coupling(interval_steps=20, domain="tank"),
+                             walls=Walls(faces=TANK_FACES), fluid=spec,
+                             coupling=Coupling(interval_steps=20),
                              run=RunControl(end_time_s=sim_time_s))
     scene = dataclasses.replace(scene, outputs=dataclasses.replace(scene.outputs, h5_path=str(tmp_path / "t.h5")))
     built = build(scene)

@@ -7,7 +7,7 @@
 - Strike on a fixed barrier node at e -> 1: peak force = the undamped Hertz impact's
   (4/3) E* sqrt(R*) d^(3/2) with (8/15) E* sqrt(R*) d^(5/2) = m v^2 / 2.
 - Mass accounting: grains leaving through F3 and F4 are removed and counted; none leaves
-  through a wall.
+  through a wall; with F3 closed ("end") a grain thrown at it comes back.
 """
 import math
 
@@ -19,7 +19,7 @@ pytest.importorskip("yade")
 from base.debris import Debris, LooseSphere
 from base.geometry import Channel
 from base.materials import DEBRIS, WALL, ContactMaterial, NodeMaterial
-from base.scene import Barrier, RunControl, Scene, Walls
+from base.scene import TANK_FACES, Barrier, RunControl, Scene, Walls
 from sim.build import build
 from sim.contacts import effective_modulus, hertz_peak
 
@@ -145,3 +145,18 @@ def test_grains_leave_through_open_faces_only_and_mass_is_accounted():
     assert len(idx) == 3
     assert np.all(pos[:, 0] > 0) and np.all(pos[:, 1] > 0)
     assert np.all((pos[:, 2] > 0) & (pos[:, 2] < scene.channel.width_m))
+
+
+def test_a_closed_end_turns_a_grain_back_and_lets_none_pass():
+    """With the "end" wall (TANK_FACES) F3 is a wall like the others: the grain that left
+    through it above comes back up the channel, at the pair's restitution, and nothing passes."""
+    from yade import O
+    speed = 5.0
+    scene = channel_scene(0.0, [LooseSphere((8.8, 0.5, 0.6), R, (speed, 0.0, 0.0))], faces=TANK_FACES,
+                          v_max=10.0)
+    built = build(scene)
+    body = O.bodies[int(built.debris.ids[0])]
+    O.run(int(0.1 / O.dt), True)
+    assert built.debris.passed_count == {"F3": 0, "F4": 0} and built.debris.passed_mass_kg == 0.0
+    assert body.state.pos[0] < scene.channel.length_m - R
+    assert abs(-body.state.vel[0] / speed / WALL.restitution - 1) < 0.03

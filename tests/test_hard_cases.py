@@ -17,7 +17,7 @@ import fluid
 from base.debris import Debris, LooseSphere
 from base.geometry import Channel
 from base.materials import ContactMaterial
-from base.scene import Barrier, RunControl, Scene, Walls
+from base.scene import TANK_FACES, Barrier, RunControl, Scene, Walls
 from coupling.porosity import particle_volumes_m3
 from sim import debris_impact
 from sim.build import build
@@ -470,15 +470,15 @@ def settling_scene(tmp_path, interval_steps=1, force=False):
     from base.fluid import FluidSpec, Phase
     from base.scene import Coupling
     from base.scene import Outputs
-    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.5999,
-                 block_height_m=0.75, barrier_x_m=0.59995)
+    ch = Channel(length_m=0.6, width_m=0.3, height_m=0.9, slope_deg=0.0, block_length_m=0.6,
+                 block_height_m=0.75, barrier_x_m=0.6)
     spec = FluidSpec(water=Phase("water", 1000.0, 10.0), cell_size_m=0.15)
     return Scene.in_channel(ch, name="interval",
                             debris=Debris(spheres=(LooseSphere((0.3, 0.375, 0.15),
                                                                SETTLE_D_M / 2),),
                                           max_impact_speed_m_s=SETTLE_MAX_SLIP_M_S),
-                            walls=Walls(), fluid=spec,
-                            coupling=Coupling(interval_steps=interval_steps, domain="tank",
+                            walls=Walls(faces=TANK_FACES), fluid=spec,
+                            coupling=Coupling(interval_steps=interval_steps,
                                               porosity="centre", force_interval=force),
                             outputs=Outputs(h5_path=str(tmp_path / f"settle{interval_steps}.h5")),
                             run=RunControl(end_time_s=1.0))

@@ -22,7 +22,6 @@ import warnings
 import numpy as np
 
 from base.constants import sphere_volume_m3
-from base.families import FLUID_DOMAINS
 from base.validate import ParameterError
 
 # the densest cell the interval check assumes, at least: a random packing's interior; a
@@ -31,29 +30,6 @@ from base.validate import ParameterError
 EPS_P_DENSE = 0.6
 # the longest automatic coupling interval (the presets' fixed one before model-B drag)
 MAX_AUTO_INTERVAL_STEPS = 100
-
-
-def water_box(channel):
-    """The debris block, where the water starts: ((x0, x1), (y0, y1), (z0, z1))."""
-    return ((0.0, channel.block_length_m), (0.0, channel.block_height_m), (0.0, channel.width_m))
-
-
-@FLUID_DOMAINS.register("channel")
-def channel_domain(case_dir, channel, spec):
-    """SPEC "Frame": walls at the bed, upstream end and sides, F3 outlet, F4 atmosphere;
-    water in the debris block."""
-    from fluid.case import write_channel_case
-    return write_channel_case(case_dir, channel, spec, water_in_block=True)
-
-
-@FLUID_DOMAINS.register("tank")
-def tank_domain(case_dir, channel, spec):
-    """The channel's box closed at F3 as well (a tank open at the top): water in the block
-    stays at rest where it fills the tank's length; for verification scenes."""
-    from fluid.case import Patch, channel_cells, write_box_case
-    return write_box_case(case_dir, (channel.length_m, channel.height_m, channel.width_m),
-                          channel_cells(channel, spec.cell_size_m), channel.gravity_m_s2(), spec,
-                          {"ymax": Patch("atmosphere", "atmosphere")}, water_boxes=(water_box(channel),))
 
 
 def cell_volume_m3(scene):
@@ -173,7 +149,10 @@ class FluidCoupling:
         self.built = built
         self.spec = scene.fluid
         self.settings = scene.coupling
-        self.case = FLUID_DOMAINS.get(self.settings.domain)(case_dir, scene.channel, self.spec)
+        from fluid.case import write_channel_case
+        # SPEC "Frame", water in the debris block; F3 a wall where the scene's walls close it
+        self.case = write_channel_case(case_dir, scene.channel, self.spec, water_in_block=True,
+                                       closed_end=scene.walls is not None and scene.walls.closed_end)
         if restart_time_s is not None:
             restart_case(case_dir, restart_time_s)
         self.mesh = BoxMesh.from_case(self.case)
@@ -219,8 +198,9 @@ class FluidCoupling:
 
     def case_alpha(self):
         """The initial water fraction per cell, as the case writer set it."""
+        from fluid.case import block_water_box
         from fluid.fractions import box_fraction
-        return box_fraction(self.case.size_m, self.case.n_cells_xyz, water_box(self.scene.channel))
+        return box_fraction(self.case.size_m, self.case.n_cells_xyz, block_water_box(self.scene.channel))
 
     def interval_s(self):
         from yade import O

@@ -66,9 +66,10 @@ class Watchdog:
             idx, pos = acc.positions()
             r = self.built.debris_radii_m[idx]
             faces = self.built.scene.walls.faces
-            width = self.built.scene.channel.width_m
+            width, length = self.built.scene.channel.width_m, self.built.scene.channel.length_m
             checks = {"bed": pos[:, 1] < -r, "left": pos[:, 0] < -r,
-                      "side_near": pos[:, 2] < -r, "side_far": pos[:, 2] > width + r}
+                      "side_near": pos[:, 2] < -r, "side_far": pos[:, 2] > width + r,
+                      "end": pos[:, 0] > length + r}
             for face in faces:
                 out = np.flatnonzero(checks[face])
                 if len(out):
