@@ -50,7 +50,8 @@ class FluidSpec:
     write_interval_s: float = 0.1
     eps_f_min: float = EPS_F_MIN
     max_velocity_m_s: float = 100.0     # |U| above this is divergence: the solver stops
-    n_alpha_corr: int = 2
+    alpha_bound_tolerance: float = 1e-6  # alpha outside [-tol, 1 + tol]: the solver stops
+    n_alpha_corr: int = 1               # a second explicit MULES pass undershoots alpha past the bound check
     n_alpha_subcycles: int = 1
     c_alpha: float = 1.0                # interface compression coefficient
     n_correctors: int = 3               # PISO pressure correctors per step
@@ -80,6 +81,7 @@ class FluidSpec:
         positive("fluid.write_interval_s", self.write_interval_s)
         check_range("fluid.eps_f_min", self.eps_f_min, 0.0, 1.0, lo_open=True, hi_open=True)
         positive("fluid.max_velocity_m_s", self.max_velocity_m_s)
+        positive("fluid.alpha_bound_tolerance", self.alpha_bound_tolerance)
         check_int("fluid.n_alpha_corr", self.n_alpha_corr, 1, 10)
         check_int("fluid.n_alpha_subcycles", self.n_alpha_subcycles, 1, 10)
         check_range("fluid.c_alpha", self.c_alpha, 0.0, 4.0)

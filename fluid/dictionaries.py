@@ -256,6 +256,7 @@ sigma           {fmt(fluid.surface_tension_N_m)};
            f"dimensions      [0 1 -2 0 0 0 0];\nvalue           {vec(gravity)};\n")
     dp = (f"epsfMin         {fmt(fluid.eps_f_min)};\n"
           f"maxVelocity     {fmt(fluid.max_velocity_m_s)};\n"
+          f"alphaBoundTolerance {fmt(fluid.alpha_bound_tolerance)};\n"
           f"pressureForm    {fluid.pressure_form};\n")
     write_dict(case / "constant" / "debrisProperties", "dictionary", "constant",
            "debrisProperties", dp)

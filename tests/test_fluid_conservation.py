@@ -45,3 +45,28 @@ def test_water_volume_conserved_closed_box(tmp_path):
     print(f"\n{steps} steps, max relative drift {drift:.2e}, end {abs(v_end - v0) / v0:.2e}")
     assert drift <= 1e-11 + 1e-14 * steps
     assert abs(v_end - v0) / v0 <= 1e-11 + 1e-14 * steps
+
+
+def test_alpha_out_of_its_bounds_stops_the_solver_with_the_cell_and_time(tmp_path):
+    """alpha outside [-tol, 1 + tol] (debrisProperties alphaBoundTolerance) is a solver error
+    naming the time and the worst cell, not a drift: here one cell of still water starts at
+    1 + 2 tol; the same case at 1 + tol / 2 runs."""
+    import pytest
+    from fluid.foam import FoamRunError
+    solver = require_solver()
+    size, n = (0.3, 0.3, 0.01), (3, 3, 1)
+    fluid = FluidSpec(end_time_s=0.01, write_interval_s=0.01, max_delta_t_s=2e-3, p_solver="PCG")
+    patches = {"zmin": Patch("front", "empty"), "zmax": Patch("back", "empty")}
+    tol = fluid.alpha_bound_tolerance
+    for excess, fails in ((2 * tol, True), (tol / 2, False)):
+        alpha = np.zeros(9)
+        alpha[:3] = 1.0
+        alpha[1] = 1.0 + excess            # bottom row of water, its middle cell over-full
+        fc = write_box_case(tmp_path / f"box{fails}", size, n, (0.0, -9.81, 0.0), fluid, patches, alpha=alpha)
+        if not fails:
+            run_foam([solver], fc.path, timeout_s=60)
+            continue
+        with pytest.raises(FoamRunError) as err:
+            run_foam([solver], fc.path, timeout_s=60)
+        text = (fc.path / "log.debrisInterFoam").read_text()
+        assert "alpha left [0, 1] at t = " in text and "in cell 1 at (0.150000 0.050000" in text, text[-2000:]

@@ -15,7 +15,10 @@ Tolerances:
 - The same holds for the particle form of the pressure equation (pressureForm particle, the
   form of coupled mode), which must leave particle-free water exactly as interFoam has it.
 - interFoam: with epsf = 1 and Ksl = 0 the equations are interFoam's; the fronts must agree
-  within half a cell at every write time and the alpha fields to 1e-6 (time-step noise).
+  within half a cell at every write time and the alpha fields to 1e-5: debrisInterFoam takes
+  the pressure solve's continuity residual out of the fluxes its VOF step uses
+  (matchContinuity.H), which interFoam leaves in its alpha, and p_rgh is solved to 1e-8 (an
+  alpha error of order dt |div phi| per step, summed over the run's steps).
 """
 import math
 import shutil
@@ -128,4 +131,4 @@ def test_dambreak_equals_interfoam(runs):
                 - read_field(last_i / "alpha.water", fc.n_cells)).max()
     print(f"\nfront difference max {dz:.2e} (in a), alpha difference at t = {last_d.name}: {da:.2e}")
     assert dz <= 0.5 / N_PER_A
-    assert da < 1e-6
+    assert da < 1e-5

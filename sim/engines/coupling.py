@@ -167,6 +167,7 @@ class FluidCoupling:
         self.alpha = np.asarray(self.case_alpha(), float)
         self.grad_p = np.zeros((n, 3))
         self.last = None          # the last ExchangeResult
+        self.last_fluid = None    # the solver's last answer (fluid.client.FluidState; not checkpointed)
         self.fluid_eps_f = None   # the eps_f that goes with alpha: the one its step was solved to
         self._sent_eps_f = None
         self.last_ids = np.zeros(0, dtype=np.int64)
@@ -272,6 +273,7 @@ class FluidCoupling:
             raise FluidSolverError(f"the solver answered for t = {fluid.time_s!r} s at the exchange "
                                    f"of t = {O.time!r} s")
         self.u_f, self.alpha, self.grad_p = fluid.U, fluid.alpha, fluid.gradp
+        self.last_fluid = fluid
         self.fluid_eps_f = self._sent_eps_f
         self.wall["fluid_wait_s"] += time.perf_counter() - t0
         self.wall["fluid_solver_s"] += fluid.fluid_wall_s

@@ -1,10 +1,18 @@
 // VOF transport in the locally averaged, conservative form
 //     d(epsf*alpha)/dt + div(phi*alpha) = 0,   phi = flux of epsf*U,
-// solved by explicit MULES with epsf in the place of MULES' "rho": MULES' update is
-//     alpha = (epsf^{n-1}*alpha^{n-1}/dt - div(alphaPhi))/(epsf/dt)
-// and its limiter bounds alpha in [0, 1] provided div(phi) = -(epsf - epsf^{n-1})/dt, which the
-// previous pressure solve delivered. The interface compression flux is interFoam's.
+// solved by explicit MULES with epsf in the place of MULES' "rho"; its limiter bounds alpha in
+// [0, 1] provided div(phi) = -d(epsf)/dt. phi is the previous step's pressure solve's, which
+// balanced that step's d(epsf)/dt: where the DEM's rate changes (the first step of an
+// exchange interval) the two differ, and a full cell would fill past alpha = 1. phi is then
+// made to carry this step's d(epsf)/dt first, by the potential flux that takes out the
+// continuity error contErr = d(epsf)/dt + div(phi) (the change of rate, and the pressure
+// solve's residual, which interFoam leaves in its alpha):
+//     lap(psi) = contErr,   phi -= flux(grad psi)
+// (psi fixed at 0 where p_rgh is fixed, zero gradient elsewhere), so the water stays conserved
+// to round-off and alpha = 1 stays 1. The interface compression flux is interFoam's.
 {
+    #include "matchContinuity.H"
+
     const word alphaScheme("div(phi,alpha)");
     const word alpharScheme("div(phirb,alpha)");
 

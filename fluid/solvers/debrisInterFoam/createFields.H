@@ -26,6 +26,9 @@ IOdictionary debrisProperties
 );
 const scalar epsfMin(debrisProperties.lookupOrDefault<scalar>("epsfMin", 0.05));
 const scalar maxVelocity(debrisProperties.lookupOrDefault<scalar>("maxVelocity", 1e3));
+const scalar alphaBoundTolerance(debrisProperties.lookupOrDefault<scalar>("alphaBoundTolerance", 1e-6));
+// the alpha change a step's continuity error may cause before phi is matched (matchContinuity.H)
+const scalar matchContinuityTolerance(1e-3*alphaBoundTolerance);
 
 // Fluid volume fraction: 1 without particles. Read from 0/ if present (standalone runs with a
 // fixed porous region), replaced every coupling step in coupled mode.
@@ -171,4 +174,5 @@ if (p_rgh.needReference())
 }
 
 mesh.setFluxRequired(p_rgh.name());
+mesh.setFluxRequired("psiContinuity");    // matchContinuity.H
 mesh.setFluxRequired(alpha1.name());

@@ -33,6 +33,7 @@ Description
 #include "immiscibleIncompressibleTwoPhaseMixture.H"
 #include "pimpleControl.H"
 #include "zeroGradientFvPatchFields.H"
+#include "fixedValueFvPatchFields.H"
 #include "clockValue.H"
 #include "debrisCoupling.H"
 #include "couplingInterval.H"
