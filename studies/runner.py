@@ -142,7 +142,7 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1, ke
     mod = importlib.import_module(SCRIPTS[os.path.relpath(script, R.REPO)])
     from sim.checkpoint import paths
     name = "params.table" if study_dir and table == R.default_table(study_dir) else os.path.basename(table)
-    kept_dir = folder_for(study_dir, "kept", name) if study_dir else ""
+    kept_dir = R.kept_folder(study_dir, table) if study_dir else ""
     if keep and not kept_dir:
         raise ParameterError(f"--keep: {table} is not a study's table; only a study's rows are kept")
     if out_dir is None:
