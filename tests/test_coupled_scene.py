@@ -83,7 +83,9 @@ def test_killed_solver_stops_the_run_at_the_next_exchange(tmp_path):
     os.kill(built.coupling.client.proc.pid, signal.SIGKILL)
     with pytest.raises(FluidSolverError, match="solver"):
         run(built, progress=False)
-    assert O.iter <= built.coupling_interval_steps       # not one exchange further
+    # the kill lands before the first exchange's send or before the second's receive; YADE
+    # ends the step it paused in, so the run stops at most one step past the second exchange
+    assert O.iter <= built.coupling_interval_steps + 1
     with h5py.File(scene.outputs.h5_path) as f:     # the file is intact and says what ran
         assert json.loads(f.attrs["scene"])["name"] == scene.name
     from sim.checkpoint import paths
