@@ -56,17 +56,17 @@ def koch_hill_dense(eps_f, u):
     return 18 * MU * eps_p * u * f / D ** 2
 
 
-def pressure_drop(centres, radii, mesh, interior, u_sup):
+def pressure_drop(centres, radii, mesh, interior, u_sup, **smoothing):
     """-sum of the drag on the fluid over the interior cells per their volume, for the
     interstitial velocity U / eps_f of a uniform superficial flow U along x."""
     cells = mesh.n_cells
     still = np.zeros_like(centres)
     first = compute_exchange(mesh, centres, still, radii, np.zeros((cells, 3)), np.ones(cells),
-                             gravity_m_s2=(0, 0, 0), fluid=FluidSpec())
+                             gravity_m_s2=(0, 0, 0), fluid=FluidSpec(), **smoothing)
     u_f = np.zeros((cells, 3))
     u_f[:, 0] = u_sup / first.eps_f
     ex = compute_exchange(mesh, centres, still, radii, u_f, np.ones(cells),
-                          gravity_m_s2=(0, 0, 0), fluid=FluidSpec())
+                          gravity_m_s2=(0, 0, 0), fluid=FluidSpec(), **smoothing)
     drag_on_fluid = -ex.drag_on_fluid_N()[:, 0]
     return drag_on_fluid[interior].sum() / (interior.sum() * mesh.cell_volume_m3), first.eps_f
 
@@ -113,18 +113,23 @@ def packed_bed(tmp_path_factory):
     return bed, BoxMesh((block, block, block), (n, n, n)), interior_cells(n)
 
 
+@pytest.mark.parametrize("smoothing_length_m", [0.0, 0.06])
 @pytest.mark.parametrize("u_sup", [1e-7, 1e-3, 5e-2])
-def test_random_packing_drop_against_ergun(packed_bed, u_sup):
+def test_random_packing_drop_against_ergun(packed_bed, u_sup, smoothing_length_m):
     """One cell away from the block's faces (the walls loosen the packing): the bed's drop lies
     within the range of Koch-Hill's drops at the cells' porosities (each grain sees a mean of
-    the cells it overlaps), and in creeping flow within 1.0-1.45 x Ergun at the mean porosity."""
+    the cells it overlaps), and in creeping flow within 1.0-1.45 x Ergun at the mean porosity;
+    the same with the porosity and drag fields smoothed over a cell (issue 16)."""
     bed, mesh, interior = packed_bed
-    dp, eps_cells = pressure_drop(bed.centres_m, bed.radii_m, mesh, interior, u_sup)
+    smoothing = dict(smoothing="implicit_diffusion" if smoothing_length_m else "none",
+                     smoothing_length_m=smoothing_length_m)
+    dp, eps_cells = pressure_drop(bed.centres_m, bed.radii_m, mesh, interior, u_sup, **smoothing)
     e_cells = eps_cells[interior]
     e_bed = float(np.mean(e_cells))
     assert 0.4 < e_bed < 0.6 and np.all(1 - e_cells >= 0.4)
     per_cell = np.array([koch_hill_dense(e, u_sup) for e in e_cells])
     assert per_cell.min() * (1 - 1e-9) <= dp <= per_cell.max() * (1 + 1e-9)
-    print(f"packing eps_f {e_bed:.3f} U {u_sup:g} m/s: exchange / Ergun {dp / ergun(e_bed, u_sup):.3f}")
+    print(f"packing eps_f {e_bed:.3f} U {u_sup:g} m/s, smoothing {smoothing_length_m:g} m: "
+          f"exchange / Ergun {dp / ergun(e_bed, u_sup):.3f}")
     if u_sup <= 1e-7:
         assert 1.0 <= dp / ergun(e_bed, u_sup) <= 1.45
