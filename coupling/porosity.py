@@ -5,6 +5,9 @@ Methods (POROSITY_METHODS):
     centre   a particle's whole volume goes to the cell of its centre (weight 1);
     divided  the volume is spread over the cells the sphere overlaps, by the fraction of a fixed
              set of equal-weight sample points (unit_ball_samples) that fall in each cell;
+    caps     the same spread, each cell's share the product over the three axes of the sphere's
+             exact share in the cell's slab (spherical caps): continuous in the position, so a
+             creeping grain changes eps_f smoothly instead of a sample at a time;
     none     eps_f = 1 everywhere (nothing deposited); particles still see their centre's cell.
 
 A particle whose centre is outside the mesh contributes nothing and is counted (n_outside); with
@@ -19,7 +22,12 @@ fraction of a sphere cut by ONE cell face (axis-aligned plane) is therefore with
 the exact cap fraction (1e-3 at n = 512), at any offset. Cuts by two or three faces (edges and
 corners) are not exact; the tests hold them to twice the standard error of as many independent
 uniform samples, sqrt(p (1 - p) / n) for a share p.
-The rank transform moves a few samples up to 2 % of r outside the sphere. A sphere larger
+The rank transform moves a few samples up to 2 % of r outside the sphere.
+Accuracy of caps: a slab's share (the sum over the cells of one slab) is exact for any size;
+so is a cell's share when one face cuts the sphere. Across an edge or a corner the product
+of the per-axis shares differs from the exact share by up to 0.009 (edge) and 0.025 (corner)
+of the sphere's volume. Its weights move by at most 0.75 dx / r per axis when the sphere moves
+by dx: no steps in time, hence no pressure pulses from single samples crossing a face. A sphere larger
 than a cell is spread with the same n samples: each cell's share is then good to about
 1/(2n) per face crossing its slab, i.e. coarse when d/dx approaches n^(1/3) (~8 at n = 512).
 """
@@ -207,6 +215,50 @@ def divided_weights(mesh, positions_m, radii_m, n_samples=DEFAULT_N_SAMPLES):
                        p.shape[0], mesh.n_cells, inside)
 
 
+def _ball_marginal(x):
+    """Share of the unit ball below the plane at x (its marginal CDF (2 + 3x - x^3)/4)."""
+    x = np.clip(x, -1.0, 1.0)
+    return (2.0 + 3.0 * x - x ** 3) / 4.0
+
+
+def cap_weights(mesh, positions_m, radii_m):
+    """Weights = product over the three axes of the exact share of the sphere in each cell's
+    slab (see the module docstring): continuous in the position, summing to 1."""
+    p, r = _check_particles(positions_m, radii_m)
+    inside = mesh.inside(p)
+    idx = np.flatnonzero(inside)
+    pi, ri = p[idx], r[idx]
+    lo = mesh.ijk_of(pi - ri[:, None])
+    span = (mesh.ijk_of(pi + ri[:, None]) - lo).max(axis=1) + 1
+    origin, size = np.array(mesh.origin_m), np.array(mesh.cell_size_m)
+    n_xyz = np.array(mesh.n_cells_xyz)
+    rows_p, rows_c, rows_w = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)], [np.zeros(0)]
+    for m in np.unique(span):
+        g = np.flatnonzero(span == m)
+        k = np.arange(int(m))
+        ijk = lo[g, None, :] + k[None, :, None]                        # (G, m, 3) slab indices
+        # the mesh's outer faces move to infinity: the part of a sphere pressed into a wall
+        # stays in the boundary cell
+        lower = np.where(ijk <= 0, -np.inf, origin + ijk * size)
+        upper = np.where(ijk >= n_xyz - 1, np.inf, origin + (ijk + 1) * size)
+        centre, radius = pi[g, None, :], ri[g, None, None]
+        share = (_ball_marginal((upper - centre) / radius)
+                 - _ball_marginal((lower - centre) / radius))        # (G, m, 3)
+        share[ijk > n_xyz - 1] = 0.0                                  # past the last cell
+        w = (share[:, :, None, None, 0] * share[:, None, :, None, 1]
+             * share[:, None, None, :, 2]).reshape(len(g), -1)         # (G, m^3), z fastest
+        a, b, c = np.meshgrid(k, k, k, indexing="ij")
+        local = np.column_stack([a.ravel(), b.ravel(), c.ravel()])     # offsets in w's order
+        row, loc = np.nonzero(w > 0.0)
+        rows_p.append(idx[g[row]])
+        rows_c.append(mesh.flat_index(lo[g[row]] + local[loc]))
+        rows_w.append(w[row, loc])
+    part = np.concatenate(rows_p)
+    order = np.argsort(part, kind="stable")
+    return CellWeights(part[order], np.concatenate(rows_c)[order], np.concatenate(rows_w)[order],
+                       p.shape[0], mesh.n_cells, inside)
+
+
 @dataclass(frozen=True)
 class PorosityMethod:
     """weights(mesh, positions_m, radii_m, n_samples) -> CellWeights; deposits_volume False
@@ -218,6 +270,8 @@ class PorosityMethod:
 POROSITY_METHODS.register("centre", PorosityMethod(
     lambda mesh, p, r, n_samples: centre_weights(mesh, p, r)))
 POROSITY_METHODS.register("divided", PorosityMethod(divided_weights))
+POROSITY_METHODS.register("caps", PorosityMethod(
+    lambda mesh, p, r, n_samples: cap_weights(mesh, p, r)))
 POROSITY_METHODS.register("none", PorosityMethod(
     lambda mesh, p, r, n_samples: centre_weights(mesh, p, r), deposits_volume=False))
 

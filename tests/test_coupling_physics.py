@@ -151,7 +151,7 @@ def random_particles(rng, n, lo=-0.05, hi=1.05, rmax=0.12):
     return rng.uniform(lo, hi, (n, 3)), rng.uniform(0.005, rmax, n)
 
 
-@pytest.mark.parametrize("method", ["centre", "divided"])
+@pytest.mark.parametrize("method", ["centre", "divided", "caps"])
 def test_volume_conserved_and_outside_counted(method):
     mesh = BoxMesh((1.0, 0.8, 0.6), (5, 4, 3))
     p, r = random_particles(np.random.default_rng(1), 400)
@@ -210,6 +210,67 @@ def test_sphere_at_a_corner(offset):
         # uniform samples at two standard errors, sqrt(p (1 - p) / n)
         tol = 2.0 * math.sqrt(exact * (1.0 - exact) / N_S)
         assert abs(frac[cell] - exact) <= tol, (cell, frac[cell], exact, tol)
+
+
+CAPS_CORNER_TOL = 0.025     # the product of the three cap shares against the exact octant
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_caps_across_one_face_is_the_exact_cap(axis):
+    n = [1, 1, 1]
+    n[axis] = 2
+    mesh = BoxMesh((1.0, 1.0, 1.0), n)
+    r = 0.2
+    for h in np.linspace(-0.99, 0.99, 67):
+        p = np.full(3, 0.5)
+        p[axis] = 0.5 - h * r
+        res = fluid_fraction(mesh, p[None], [r], "caps")
+        assert res.solid_volume_m3[1] / particle_volumes_m3(r) == pytest.approx(cap_fraction(h), abs=1e-12)
+
+
+@pytest.mark.parametrize("offset", [(0.0, 0.0, 0.0), (0.3, -0.2, 0.1), (-0.5, 0.4, -0.6), (0.5, 0.5, 0.5)])
+def test_caps_at_a_corner_within_the_product_bound(offset):
+    mesh = BoxMesh((1.0, 1.0, 1.0), (2, 2, 2))
+    r = 0.25
+    p = 0.5 - r * np.array(offset)
+    frac = fluid_fraction(mesh, p[None], [r], "caps").solid_volume_m3 / particle_volumes_m3(r)
+    assert frac.sum() == pytest.approx(1.0, rel=1e-12)
+    for cell in range(8):
+        sgn = np.array([1 if q else -1 for q in (cell & 1, (cell >> 1) & 1, cell >> 2)])
+        exact = ball_orthant_fraction(*(sgn * np.array(offset)), n=600)
+        assert abs(frac[cell] - exact) <= CAPS_CORNER_TOL, (cell, frac[cell], exact)
+
+
+def test_caps_slabs_of_a_sphere_larger_than_a_cell_are_exact():
+    mesh = BoxMesh((1.0, 1.0, 1.0), (10, 10, 10))
+    p, r = np.array([[0.52, 0.47, 0.5]]), 0.33
+    frac = (fluid_fraction(mesh, p, [r], "caps", eps_f_min=0.01).solid_volume_m3
+            / particle_volumes_m3(r)).reshape(10, 10, 10)          # [k, j, i]
+    for axis, sum_axes in ((0, (0, 1)), (1, (0, 2)), (2, (1, 2))):
+        slab = frac.sum(axis=sum_axes)
+        for m in range(10):
+            h_lo, h_hi = (p[0, axis] - 0.1 * m) / r, (p[0, axis] - 0.1 * (m + 1)) / r
+            exact = cap_fraction(np.clip(-h_lo, -1, 1)) - cap_fraction(np.clip(-h_hi, -1, 1))
+            assert slab[m] == pytest.approx(exact, abs=1e-12), (axis, m)
+
+
+def test_caps_change_continuously_as_a_sphere_moves():
+    """Issue 16: a creeping grain's eps_f must not step. Moving a sphere by dx changes each
+    caps weight by at most max|dF/dx| dx / r = 0.75 dx / r summed over the axes it moves
+    along (F the ball's marginal); divided's weights jump by whole samples (1/512)."""
+    from coupling.porosity import cap_weights, divided_weights
+    mesh = BoxMesh((0.6, 0.6, 0.6), (4, 4, 4))
+    r, dx = 0.04, 1e-5
+    x = np.linspace(0.11, 0.19, 8001)                   # across the edge at x = y = 0.15
+    path = np.column_stack([x, x, np.full_like(x, 0.3)])
+    def per_position(w):                                # (positions, cells) weights
+        out = np.zeros((len(x), mesh.n_cells))
+        np.add.at(out, (w.particle, w.cell), w.weight)
+        return out
+    caps = per_position(cap_weights(mesh, path, np.full(len(x), r)))
+    assert np.abs(np.diff(caps, axis=0)).max() <= 2 * 0.75 * dx / r * (1 + 1e-9)
+    divided = per_position(divided_weights(mesh, path, np.full(len(x), r)))
+    assert np.abs(np.diff(divided, axis=0)).max() >= 1 / 512 - 1e-12
 
 
 def test_particle_larger_than_a_cell():
@@ -325,7 +386,7 @@ def random_state(rng, mesh, n=300):
     return p, v, r, u, a
 
 
-@pytest.mark.parametrize("porosity", ["centre", "divided", "none"])
+@pytest.mark.parametrize("porosity", ["centre", "divided", "caps", "none"])
 @pytest.mark.parametrize("drag", ["koch_hill", "koch_hill_eq9_model_a", "di_felice", "wen_yu"])
 def test_momentum_consistency(porosity, drag):
     mesh = BoxMesh((1.0, 1.0, 1.0), (5, 5, 5))
@@ -405,7 +466,7 @@ def test_unknown_names_list_valid_ones():
     with pytest.raises(ParameterError, match=r"drag law='ergun'.*\['di_felice', 'koch_hill', "
                                              r"'koch_hill_eq9_model_a', 'none', 'wen_yu'\]"):
         compute_exchange(*args, gravity_m_s2=(0, -9.81, 0), drag="ergun")
-    with pytest.raises(ParameterError, match=r"porosity method='voronoi'.*\['centre', "
+    with pytest.raises(ParameterError, match=r"porosity method='voronoi'.*\['caps', 'centre', "
                                              r"'divided', 'none'\]"):
         compute_exchange(*args, gravity_m_s2=(0, -9.81, 0), porosity="voronoi")
     with pytest.raises(ParameterError, match=r"buoyancy model='lift'.*\['archimedes', 'none', "
