@@ -12,6 +12,10 @@
 // to round-off and alpha = 1 stays 1. The interface compression flux is interFoam's.
 {
     #include "matchContinuity.H"
+    // the correction may turn a face's flux: inletOutlet values follow the flux they now see
+    // (a stale inflow value on a face that now flows out lets the volume leave without water)
+    alpha1.correctBoundaryConditions();
+    alpha2 = 1.0 - alpha1;
 
     const word alphaScheme("div(phi,alpha)");
     const word alpharScheme("div(phirb,alpha)");

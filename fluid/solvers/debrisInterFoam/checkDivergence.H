@@ -42,6 +42,8 @@
               + " at (" + std::to_string(c.x()) + " " + std::to_string(c.y()) + " "
               + std::to_string(c.z()) + ")";
         }
+        runTime.writeNow();     // the fields it stopped on, for the post-mortem
+        msg += "; fields written at that time";
         if (coupling.valid())
         {
             coupling->fail(msg);
