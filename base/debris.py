@@ -7,16 +7,20 @@ from .constants import GRAIN_DENSITY_KG_M3, sphere_volume_m3
 from .materials import DEBRIS, ContactMaterial
 from .validate import ParameterError, check_int, check_range, positive
 
-# Highest solid fraction accepted by DebrisSpec: the 0.04/0.08 m 20/80 mixture quenched from
-# random positions reached 0.63 in the default block and not 0.64 (gave up after the
-# iteration budget). Smaller blocks reach less (walls): see solid_fraction_range.
-PHI_MAX = 0.63
-# Wall-aware estimate of the reachable phi (estimated_max_solid_fraction) and the margin
-# added to it for the DebrisSpec check; between the estimate and estimate + margin the
-# minimiser may still give up (ParameterError from make_packing).
-PHI_BULK = 0.67
-WALL_COEF = 0.093
-REACH_MARGIN = 0.02
+# The densest target DebrisSpec accepts is estimated_max_solid_fraction: the random close
+# packing of the size distribution in Desmond & Weeks' (2014) form (polydispersity delta and
+# skewness S of the radii, number-weighted; their fit spans delta <= 0.4, so delta is held
+# there), less what the packer's radius inflation (sim.packing) leaves, less a wall layer
+# proportional to d_mean S / V. Two constants are this packer's, not theirs: one size jams at
+# 0.630 (theirs 0.634), and the polydispersity coefficient keeps their value for the paper's
+# 1:2 mixture; WALL_COEF is the largest that keeps the paper's 60.41 % in the study preset's
+# block. bench/packing_reach.py measures how far above the bound the packer gets.
+RCP_MONODISPERSE = 0.630
+RCP_POLYDISPERSITY_COEF = 0.0773
+RCP_SKEWNESS_COEF = 0.0857
+RCP_MAX_POLYDISPERSITY = 0.4
+PACKER_INFLATION = 2.0e-3
+WALL_COEF = 0.075
 MAX_SIZES = 8
 FRACTION_SUM_TOL = 1e-9
 
@@ -41,8 +45,8 @@ class DebrisSpec:
 
     diameters_m: sphere diameters (distinct, positive, each smaller than every block side).
     mass_fractions: one per diameter, each in (0, 1], summing to 1 (within 1e-9).
-    solid_fraction: target phi, in [phi_min, PHI_MAX] where phi_min gives every size at
-        least one sphere (see ``solid_fraction_range``).
+    solid_fraction: target phi, in [phi_min, phi_max]: phi_min gives every size at least one
+        sphere, phi_max is what the packer reaches in the block (``solid_fraction_range``).
     block_m: (length_m, height_m, width_m) = (L1, H1, W1) along x, y, z.
     seed: integer >= 0 for the random positions.
     density_kg_m3: grain density (one for all sizes), for masses only.
@@ -95,25 +99,37 @@ class DebrisSpec:
         """(phi_min, phi_max) accepted for this spec.
 
         phi_min: every size gets at least one sphere (real count >= 1 for each size).
-        phi_max: min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)."""
+        phi_max: estimated_max_solid_fraction(self)."""
         V = self.block_volume_m3
         lo = max(sphere_volume_m3(di / 2.0) / (wi * V)
                  for di, wi in zip(self.diameters_m, self.mass_fractions))
-        return lo, min(PHI_MAX, estimated_max_solid_fraction(self) + REACH_MARGIN)
+        return lo, estimated_max_solid_fraction(self)
+
+
+def random_close_packing(diameters_m, mass_fractions):
+    """phi_RCP = 0.630 + 0.0773 delta + 0.0857 S delta^2 of the radii (Desmond & Weeks' form)."""
+    d = [float(x) for x in diameters_m]
+    counts = [w / x ** 3 for x, w in zip(d, mass_fractions)]
+    total = sum(counts)
+    n = [c / total for c in counts]
+    mean = sum(ni * x / 2 for ni, x in zip(n, d))
+    var = sum(ni * (x / 2 - mean) ** 2 for ni, x in zip(n, d))
+    if var <= 0.0:
+        return RCP_MONODISPERSE
+    skew = sum(ni * (x / 2 - mean) ** 3 for ni, x in zip(n, d)) / var ** 1.5
+    delta = min(math.sqrt(var) / mean, RCP_MAX_POLYDISPERSITY)
+    return RCP_MONODISPERSE + RCP_POLYDISPERSITY_COEF * delta + RCP_SKEWNESS_COEF * skew * delta ** 2
 
 
 def estimated_max_solid_fraction(spec):
-    """Wall-aware estimate of the densest target the minimiser reaches in spec's block:
-    PHI_BULK - WALL_COEF * d_mean * S / V, with d_mean the mass-weighted mean diameter and
-    S / V the block's surface over its volume (the wall layer is looser than the bulk).
-
-    Fitted to the 0.04/0.08 m 20/80 mixture (seed 1): reached / not reached 0.63 / 0.64 in
-    the default block (S/V = 5.24 m^-1), 0.6041 / - in 0.6 x 0.525 x 0.6 m (10.5),
-    0.58 / 0.6041 in 0.5 x 0.45 x 0.5 m (12.4), 0.565 / 0.58 in 0.4 x 0.35 x 0.4 m (15.7)."""
+    """The densest target the packer is held to reach in spec's block (DebrisSpec refuses any
+    above): random_close_packing / (1 + PACKER_INFLATION)^3 - WALL_COEF d_mean S / V, with
+    d_mean the mass-weighted mean diameter and S / V the block's surface over its volume."""
     L, H, W = spec.block_m
     s_over_v = 2.0 * (1.0 / L + 1.0 / H + 1.0 / W)
     d_mean = sum(d * w for d, w in zip(spec.diameters_m, spec.mass_fractions))
-    return PHI_BULK - WALL_COEF * d_mean * s_over_v
+    bulk = random_close_packing(spec.diameters_m, spec.mass_fractions) / (1.0 + PACKER_INFLATION) ** 3
+    return bulk - WALL_COEF * d_mean * s_over_v
 
 
 @dataclass(frozen=True)

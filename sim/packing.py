@@ -27,6 +27,13 @@ Method ("fire-inflated", METHOD_VERSION)
    the jamming density of the mixture in the walled box (about 0.62-0.64 for the default
    block and the 0.04/0.08 m mixture, lower for blocks only a few big diameters wide).
    Pure numpy/scipy and single threaded: bit-for-bit reproducible from the seed.
+   Near the jamming density a start may stay jammed through the iteration budget: it gets a
+   second budget at the finer inflation FINE_INFLATION (which unjams it whenever the target is
+   below that start's jamming density), and a start that still jams is replaced by the next
+   draw of the seed's random streams, up to MAX_DRAWS starts. A target up to
+   base.debris.estimated_max_solid_fraction is reached so (bench/packing_reach.py); DebrisSpec
+   refuses any above it before packing. Packings reached by the first start are those of
+   the method before these fallbacks.
 4. Check. All pairs within r_i + r_j are searched again with a fresh KD-tree, and the
    containment is checked; a failure raises RuntimeError (never seen).
 
@@ -38,8 +45,9 @@ INFLATION (r_i + r_j)). Loaded into YADE with E = 70 GPa Hertz-Mindlin and box w
 after 200 steps.
 
 Cost: ``bench/packing.py`` (spheres, iterations and wall time). Near the jamming density the
-iterations depend on the seed; an unreachable target costs the whole iteration budget
-(``max_iterations``: 30,000 + 2 N) before the ParameterError. Memory: a few pair arrays of
+iterations depend on the seed; each jammed start costs two iteration budgets
+(``max_iterations``: 30,000 + 2 N), an unreachable target MAX_DRAWS of them before the
+ParameterError. Memory: a few pair arrays of
 ~10 N entries.
 
 YADE: this module does not import YADE and never touches the global scene ``O``; it may be
@@ -65,15 +73,19 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from base.constants import sphere_volume_m3
-from base.debris import DebrisSpec, estimated_max_solid_fraction
+from base.debris import PACKER_INFLATION, DebrisSpec, estimated_max_solid_fraction
 from base.validate import ParameterError
 
 METHOD_VERSION = "fire-inflated-1"
 DEFAULT_CACHE_DIR = "/var/cache/debrisflow/packings"
 CACHE_ENV = "DEBRISFLOW_PACKING_CACHE"
 
-# Radii are inflated by this relative amount during the minimisation (see the module doc).
-INFLATION = 2.0e-3
+# Radii are inflated by this relative amount during the minimisation (see the module doc);
+# a target still overlapping after the iteration budget gets a second budget at the finer one.
+INFLATION = PACKER_INFLATION
+FINE_INFLATION = 5.0e-4
+# Random starts tried before a target is declared unreachable (the first is the seed's own).
+MAX_DRAWS = 4
 # FIRE time-step cap (unit mass, unit stiffness).
 DT_MAX = 0.2
 
@@ -170,7 +182,10 @@ def mass_fraction_tolerance(spec, counts=None):
 
 # ----------------------------------------------------------------------------- minimiser
 class _Unreachable(Exception):
-    pass
+    """The iteration budget ran out; carries the positions reached."""
+    def __init__(self, x):
+        super().__init__("iteration budget exhausted")
+        self.x = x
 
 
 def _pairs(x, r_inf, skin):
@@ -186,12 +201,12 @@ def _pairs(x, r_inf, skin):
     return i[order].astype(np.intp), j[order].astype(np.intp)
 
 
-def _relax(x, r, box, max_iter, log=None):
+def _relax(x, r, box, max_iter, inflation=INFLATION, log=None):
     """FIRE on the inflated harmonic energy until the true spheres are all separated.
 
     Returns (x, iterations). Raises _Unreachable if max_iter is exceeded."""
     n = len(r)
-    r_inf = r * (1.0 + INFLATION)
+    r_inf = r * (1.0 + inflation)
     rmin = float(r.min())
     skin = 0.3 * rmin
     box = np.asarray(box, dtype=float)
@@ -250,7 +265,7 @@ def _relax(x, r, box, max_iter, log=None):
         x = x + v * dt
         if log is not None and it % 500 == 0:
             log(f"it {it} true max_ov/rmin {float(np.max(sum_r - dist, initial=0.0)) / rmin:.3e} dt {dt:.3g}")
-    raise _Unreachable(max_iter)
+    raise _Unreachable(x)
 
 
 def check_packing(centres, radii, box):
@@ -279,30 +294,44 @@ def max_iterations(n_spheres):
     return 30000 + 2 * n_spheres
 
 
+def _relax_draw(spec, r, box, draw, budget, log=None):
+    """Random centres from the seed's draw-th stream (draw 0: the seed itself), relaxed with
+    the inflation, then (near jamming) a second budget at the finer one. (x, iterations)."""
+    rng = np.random.default_rng(spec.seed if draw == 0 else (spec.seed, draw))
+    u = rng.random((len(r), 3))
+    x = r[:, None] + u * (box[None, :] - 2.0 * r[:, None])
+    try:
+        return _relax(x, r, box, budget, log=log)
+    except _Unreachable as stuck:
+        x, iters = _relax(stuck.x, r, box, budget, inflation=FINE_INFLATION, log=log)
+        return x, iters + budget
+
+
 def _generate(spec, log=None):
     counts = choose_counts(spec)
     d = np.asarray(spec.diameters_m)
     species = np.repeat(np.arange(len(d)), counts)
     r = 0.5 * d[species]
     box = np.asarray(spec.block_m)
-    rng = np.random.default_rng(spec.seed)
-    u = rng.random((len(r), 3))
-    x = r[:, None] + u * (box[None, :] - 2.0 * r[:, None])
-    try:
-        x, iters = _relax(x, r, box, max_iterations(len(r)), log=log)
-    except _Unreachable:
+    budget = max_iterations(len(r))
+    spent = 0
+    for draw in range(MAX_DRAWS):   # near the bound some random starts jam below the target
+        try:
+            x, iters = _relax_draw(spec, r, box, draw, budget, log=log)
+            break
+        except _Unreachable:
+            spent += 2 * budget
+    else:
         lo, _ = spec.solid_fraction_range()
         raise ParameterError(
             f"solid_fraction={spec.solid_fraction!r}: not reached without overlap in the block "
-            f"{spec.block_m!r} m by the minimiser (gave up after {max_iterations(len(r))} "
-            f"iterations); this block's reachable range is below the jamming density of the "
-            f"mixture against its walls: use a lower value (estimated reachable range "
-            f"[{lo:g}, {estimated_max_solid_fraction(spec):.3f}]), a larger block or, near "
-            f"that range's end, another seed") from None
+            f"{spec.block_m!r} m by the minimiser ({MAX_DRAWS} random starts, {spent} "
+            f"iterations); the block's reachable range is [{lo:g}, "
+            f"{estimated_max_solid_fraction(spec):.4f}]: use a lower value or a larger block") from None
     pair, wall = check_packing(x, r, box)
     if pair > 0.0 or wall > 0.0:
         raise RuntimeError(f"packing check failed: pair overlap {pair}, wall {wall}")
-    return x, r, species, counts, iters
+    return x, r, species, counts, spent + iters
 
 
 # ----------------------------------------------------------------------------- cache

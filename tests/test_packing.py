@@ -238,3 +238,32 @@ def test_packing_arrays_are_read_only_and_masses():
         p.centres_m[0, 0] = 1.0
     m = p.masses_kg
     assert m.sum() == pytest.approx(2500.0 * p.achieved_solid_fraction * p.spec.block_volume_m3)
+
+
+def test_a_target_above_the_bound_is_refused_before_packing(monkeypatch):
+    """Issue 16: 0.62 of 2 mm grains in a 4 cm cube passed the old check (estimate 0.642 plus
+    a 0.02 margin) and failed after 40 minutes of minimisation; the bound refuses it at once."""
+    monkeypatch.setattr(packing, "_relax", lambda *a, **k: pytest.fail("packing started"))
+    with pytest.raises(ParameterError, match="solid_fraction=0.62"):
+        DebrisSpec(diameters_m=(0.002,), mass_fractions=(1.0,), solid_fraction=0.62,
+                   block_m=(0.04, 0.04, 0.04))
+    for block in (DEFAULT, (0.6, 0.525, 0.6)):       # the paper's densest, at both scales
+        assert DebrisSpec(solid_fraction=0.6041, block_m=block).solid_fraction_range()[1] >= 0.6041
+
+
+@pytest.mark.parametrize("diameters_m,mass_fractions,block_m,seed", [
+    ((0.04, 0.08), (0.2, 0.8), SMALL, 0), ((0.04, 0.08), (0.2, 0.8), SMALL, 1),
+    ((0.04,), (1.0,), (0.3, 0.3, 0.3), 1), ((0.02, 0.08), (0.2, 0.8), SMALL, 0)])
+def test_the_packer_meets_its_bound(diameters_m, mass_fractions, block_m, seed, tmp_path):
+    """At exactly estimated_max_solid_fraction, for the paper's 1:2 mixture, one size and a
+    1:4 mixture, in blocks a few big grains wide (where the walls and the start matter most)."""
+    from base.debris import estimated_max_solid_fraction
+    probe = DebrisSpec(diameters_m=diameters_m, mass_fractions=mass_fractions, block_m=block_m,
+                       solid_fraction=0.3)
+    phi = estimated_max_solid_fraction(probe)
+    spec = DebrisSpec(diameters_m=diameters_m, mass_fractions=mass_fractions, block_m=block_m,
+                      solid_fraction=phi, seed=seed)
+    p = make_packing(spec, use_cache=False)
+    assert abs(p.achieved_solid_fraction - phi) <= p.phi_tolerance
+    pair, wall = packing.check_packing(p.centres_m, p.radii_m, block_m)
+    assert pair <= 0.0 and wall <= 0.0
