@@ -2,8 +2,11 @@
 ``TANK_FACES``), then water over them to 0.15 m above the bed, the grains free to creep: at
 every exchange the water fraction stays in [0, 1] (the solver stops past 1e-6), the water
 volume stays what it was, and the grains' net vertical fluid force is Archimedes' (the drag of
-creeping grains nets to nothing). The pressure at the bed's cells is printed (its 2 % target
-against rho g h is not met yet: issue 16)."""
+creeping grains nets to nothing). The pore pressure (p_rgh over the wet cells, uniform in
+still water) stays within 2 % of rho g h at every exchange with the `caps` porosity, whose
+eps_f moves continuously with the grains; with `divided` a single sample of a big grain
+crossing a face steps a 0.15 m cell's eps_f by 1.6e-4 in one exchange, and the water's
+inertia answers with a pulse of 1-4 % of rho g h (printed, not asserted)."""
 import dataclasses
 import os
 
@@ -46,12 +49,16 @@ def settled_bed():
     return spheres, mat, walls
 
 
-def test_a_bed_under_still_water_keeps_alpha_bounded_the_water_and_archimedes(tmp_path):
+PRESSURE_TOLERANCE = {"caps": 0.02, "divided": None}
+
+
+@pytest.mark.parametrize("porosity", ["caps", "divided"])
+def test_a_bed_under_still_water_keeps_alpha_bounded_the_water_and_archimedes(tmp_path, porosity):
     from yade import O
     spheres, mat, walls = settled_bed()
     ch = Channel(length_m=LENGTH_M, width_m=WIDTH_M, height_m=HEIGHT_M, slope_deg=0.0, block_length_m=LENGTH_M,
                  block_height_m=WATER_M, barrier_x_m=LENGTH_M)
-    scene = Scene.in_channel(ch, name="quiet_bed", walls=walls, fluid=FluidSpec(), coupling=Coupling(),
+    scene = Scene.in_channel(ch, name="quiet_bed", walls=walls, fluid=FluidSpec(), coupling=Coupling(porosity=porosity),
                              debris=Debris(spheres=spheres, material=mat, max_impact_speed_m_s=1.0),
                              outputs=Outputs(h5_path=str(tmp_path / "bed.h5")), run=RunControl(end_time_s=WET_S))
     built = build(scene)
@@ -81,7 +88,10 @@ def test_a_bed_under_still_water_keeps_alpha_bounded_the_water_and_archimedes(tm
         worst_p = max(worst_p, float(np.abs(p_rgh - np.median(p_rgh)).max()) / (rho_w * g * WATER_M))
     c.stop()
     built.writer.close()
-    print(f"\nquiet bed: alpha beyond [0, 1] by {worst_alpha:.2e}, net fluid force / Archimedes - 1 "
-          f"up to {worst_archimedes:.2e}, p_rgh spread in the wet cells up to {worst_p:.3f} rho g h")
+    print(f"\nquiet bed, {porosity}: alpha beyond [0, 1] by {worst_alpha:.2e}, net fluid force / "
+          f"Archimedes - 1 up to {worst_archimedes:.2e}, p_rgh spread in the wet cells up to "
+          f"{worst_p:.4f} rho g h")
     assert worst_alpha <= scene.fluid.alpha_bound_tolerance
     assert worst_archimedes < 0.01
+    if PRESSURE_TOLERANCE[porosity] is not None:
+        assert worst_p <= PRESSURE_TOLERANCE[porosity]
