@@ -304,3 +304,29 @@ def test_channel_with_saturated_debris_block(tmp_path):
               f"{np.median(u_in_block):.3f}, max {u_in_block.max():.3f} m/s (Darcy {darcy:.3f})")
         # the drag holds the water to Darcy's order (the draining surface adds some head)
         assert np.median(u_in_block) < 2 * darcy
+
+
+def test_grains_leaving_through_an_open_end_keep_alpha_bounded(tmp_path):
+    """Issue 16, found at the paper's scale: grains leaving through the open end F3 raise the
+    last cells' eps_f by a grain's volume in one exchange (water or air must come in through F3),
+    and when they come back the flux turns out again. The continuity match that lets the VOF
+    step carry d(eps_f)/dt turns the outlet faces' fluxes, and their inletOutlet alpha must
+    follow (a stale inflow value let the volume leave without its water: alpha 1.016). The
+    solver stops past 1e-6, so a run through the whole sequence is the check."""
+    require_solver()
+    theta = np.radians(35.0)
+    patches = {"xmin": Patch("upstream", "wall"), "ymin": Patch("bed", "wall"),
+               "ymax": Patch("atmosphere", "atmosphere"),
+               "xmax": Patch("outlet", "pressure", p_Pa=0.0, inlet_alpha=0.0),
+               "zmin": Patch("front", "empty"), "zmax": Patch("back", "empty")}
+    fc = write_box_case(tmp_path / "o", (0.3, 0.1, 0.01), (30, 10, 1),
+                        (G * np.sin(theta), -G * np.cos(theta), 0.0), FluidSpec(p_solver="PCG"),
+                        patches, water_boxes=[((0, 0.3), (0, 0.06), (0, 0.01))])
+    C = fc.cell_centres()
+    exit_cells = (C[:, 0] > 0.27) & (C[:, 1] < 0.05)
+    with FluidClient(fc) as fl:
+        n = fl.n_cells
+        for k in range(1, 61):
+            eps = np.where(exit_cells, 0.5 if k % 2 else 0.65, 1.0)    # grains out, then in
+            st = fl.step(0.004 * k, eps, np.zeros(n), np.zeros((n, 3)))
+            assert st.alpha.max() <= 1.0 + 1e-6 and st.alpha.min() >= -1e-6, k
