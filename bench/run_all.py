@@ -7,8 +7,10 @@
 - step_bounds: which contact or the net bounds the step at the paper's scale;
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
 - smoothing: what each smoothing model of the exchange fields costs per exchange (paper mesh);
+- porosity: what each porosity method costs per exchange (paper mesh);
 - scaling: DEM cost against the body count, fluid cost against the cell count, exponents;
 - packing: what a packing costs to generate (spheres, iterations, wall time);
+- packing_reach: the packer at its bound (three seeds) and how far above it one start gets;
 - memory: peak resident memory of each preset's coupled scene, solver included;
 - runner: studies.runner's wall time and own overhead per row on local (1, 2 jobs), a loopback
   Dask cluster (and one worker killed mid-row) and a one-host Slurm, with the ports each opened;
@@ -67,8 +69,11 @@ PARTS = {
     "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),
                                 json.loads((BENCH / "coupling_results.json").read_text()))[1],
     "smoothing": lambda: (_module("smoothing"), json.loads((BENCH / "smoothing_results.json").read_text()))[1],
+    "porosity": lambda: (_module("porosity"), json.loads((BENCH / "porosity_results.json").read_text()))[1],
     "scaling": lambda: (_module("scaling"), json.loads((BENCH / "scaling_results.json").read_text()))[1],
     "packing": lambda: (_module("packing"), json.loads((BENCH / "packing_results.json").read_text()))[1],
+    "packing_reach": lambda: (_module("packing_reach"),
+                              json.loads((BENCH / "packing_reach_results.json").read_text()))[1],
     "memory": lambda: (_module("memory"), json.loads((BENCH / "memory_results.json").read_text()))[1],
     "runner": lambda: (_module("runner_bench"), json.loads((BENCH / "runner_results.json").read_text()))[1],
     "demo": demo,
