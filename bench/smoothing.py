@@ -1,7 +1,8 @@
 """What each smoothing model (coupling/smoothing.py) costs per exchange: ``compute_exchange``
 on the paper's mesh (9 x 2 x 1.2 m in 0.15 m cells: 6,240 cells) with its 6,748 grains packed
 at phi 0.4983 in the block (random centres: the cost does not depend on the packing), divided
-porosity, for each smoothing model; the smoothing's own time alone as well.
+porosity, for each smoothing model; the smoothing's own time alone as well; and the share of a
+seepage block's resistance that the smoothing keeps (``seepage_resistance_ratios``).
 
     /usr/bin/python3 -m bench.smoothing     -> bench/smoothing_results.json
 """
@@ -34,6 +35,26 @@ def _interleaved_median_s(fns):
     return {k: float(np.median(v)) for k, v in times.items()}
 
 
+def seepage_resistance_ratios():
+    """What smoothing does to a porous block's resistance to seepage: the block of
+    tests/test_fluid_seepage.py (eps_f 0.5 over 32 of a 1 m column's 80 cells, Ksl uniform)
+    smoothed over 1, 2 and 4 cells; in plug flow q = eps_f U the drop is q sum(Ksl / eps_f) dy,
+    so the ratio of that sum after and before is the resistance kept."""
+    ny = 80
+    mesh = BoxMesh((1.0 / ny, 1.0, 1.0 / ny), (1, ny, 1))
+    y = (np.arange(ny) + 0.5) / ny
+    block = (y > 0.3) & (y < 0.7)
+    eps, ksl = np.where(block, 0.5, 1.0), np.where(block, 4.905e5, 0.0)
+    vol = mesh.cell_volume_m3
+    out = {}
+    for cells in (1, 2, 4):
+        smooth = smoother("implicit_diffusion", mesh, cells / ny)
+        eps_s = 1.0 - smooth((1.0 - eps) * vol) / vol
+        ksl_s = smooth(ksl * vol) / vol
+        out[str(cells)] = float(np.sum(ksl_s / eps_s) / np.sum(ksl / eps))
+    return out
+
+
 def main():
     rng = np.random.default_rng(0)
     radii = np.where(rng.uniform(size=GRAINS) < 0.5, 0.02, 0.04)
@@ -51,7 +72,8 @@ def main():
         name: (lambda s=smoother(name, MESH, length): (s(field), s(field), s(vec))) for name, length in models.items()})
     out = {"mesh_cells": MESH.n_cells, "grains": GRAINS, "length_m": LENGTH_M, "repeats": REPEATS,
            "models": {name: {"exchange_ms": 1e3 * exchange[name], "smoothing_ms_per_exchange": 1e3 * fields[name]}
-                      for name in models}}
+                      for name in models},
+           "seepage_resistance_kept_by_length_cells": seepage_resistance_ratios()}
     path = pathlib.Path(__file__).with_name("smoothing_results.json")
     path.write_text(json.dumps(out, indent=2))
     print(json.dumps(out, indent=2))
