@@ -1,0 +1,78 @@
+"""Two settings compared against the scatter of their own twins: each group is a run and its
+twins (the same scene with the time step changed by 1-2 %, so that only this chaotic flow's
+run-to-run scatter separates them); a setting moves a result only if the groups' means differ
+by more than the groups' spreads ((max - min) / mean).
+
+    /usr/bin/python3 -m studies.twins RESULTS_DIR NAME=TAG,TAG,... NAME=TAG,TAG,... [--out FILE]
+
+TAG is a run's tag (the HDF5 file ``*_<TAG>.h5`` in RESULTS_DIR); the first group is the
+reference of the relative differences.
+"""
+import argparse
+import glob
+import os
+
+import numpy as np
+
+from . import runs as R
+from .formatting import fmt
+
+MEASURES = (("peak_impact_N", "peak force [N]"), ("peak_impact_smoothed_N", "peak of 50 ms mean [N]"),
+            ("stationary_impact_N", "stationary force [N]"), ("retained_fraction", "retained fraction"),
+            ("max_elongation_m", "max elongation [m]"), ("wall_time_s", "wall time [s]"))
+
+
+def group_values(results_dir, tags):
+    """(runs, measures) array of MEASURES for the runs with these tags."""
+    rows = []
+    for tag in tags:
+        found = glob.glob(os.path.join(results_dir, f"*_{tag}.h5"))
+        if len(found) != 1:
+            raise SystemExit(f"{results_dir}: {len(found)} files for tag {tag!r}, need one")
+        m = R.metrics(R.load_run(found[0]))
+        rows.append([float(m[k]) for k, _ in MEASURES])
+    return np.array(rows)
+
+
+def spread(values):
+    return (values.max(axis=0) - values.min(axis=0)) / np.abs(values.mean(axis=0))
+
+
+def table(results_dir, groups):
+    """Markdown: each measure's mean and spread per group, and each group's mean against the
+    first group's, with whether that difference exceeds both spreads."""
+    vals = {name: group_values(results_dir, tags) for name, tags in groups.items()}
+    names = list(groups)
+    ref = vals[names[0]]
+    head = ["measure"] + [f"{n}: mean (spread)" for n in names] + [f"{n} / {names[0]} - 1" for n in names[1:]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for j, (_, label) in enumerate(MEASURES):
+        cells = [label] + [f"{fmt(vals[n][:, j].mean())} ({100 * spread(vals[n])[j]:.1f} %)" for n in names]
+        for n in names[1:]:
+            diff = vals[n][:, j].mean() / ref[:, j].mean() - 1
+            beyond = abs(diff) > max(spread(vals[n])[j], spread(ref)[j])
+            cells.append(f"{100 * diff:+.1f} %" + (" (beyond the spreads)" if beyond else " (within the spreads)"))
+        lines.append("| " + " | ".join(cells) + " |")
+    counts = ", ".join(f"{n}: {len(t)} runs ({', '.join(t)})" for n, t in groups.items())
+    return "\n".join(lines) + f"\n\nGroups: {counts}.\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("results_dir")
+    ap.add_argument("groups", nargs="+", help="NAME=TAG,TAG,...")
+    ap.add_argument("--out")
+    a = ap.parse_args(argv)
+    groups = {}
+    for g in a.groups:
+        name, _, tags = g.partition("=")
+        groups[name] = [t for t in tags.split(",") if t]
+    text = table(a.results_dir, groups)
+    if a.out:
+        with open(a.out, "w") as f:
+            f.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,18 @@
+"""Tier 1: studies.twins compares two groups of twin runs by their means and spreads."""
+import numpy as np
+
+import studies.twins as T
+
+
+def test_a_difference_is_beyond_the_spreads_only_when_it_exceeds_both(monkeypatch):
+    base = np.array([[100.0, 10.0, 1.0, 0.9, 0.1, 50.0], [110.0, 11.0, 1.0, 0.9, 0.1, 50.0]])
+    moved = base * np.array([1.5, 1.02, 1.0, 1.0, 1.0, 1.0])
+    monkeypatch.setattr(T, "group_values", lambda d, tags: {"a": base, "b": moved}[tags[0]])
+    text = T.table("unused", {"ref": ["a"], "new": ["b"]})
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in text.splitlines() if line.startswith("| ")}
+    # peak: means 105 and 157.5 (+50 %), spreads 2/21 = 9.5 %: beyond
+    assert "+50.0 % (beyond the spreads)" in rows["peak force [N]"]
+    assert "(9.5 %)" in rows["peak force [N]"]
+    # 50 ms peak: +2 % against a 9.5 % spread: within
+    assert "+2.0 % (within the spreads)" in rows["peak of 50 ms mean [N]"]
+    assert T.spread(base)[0] == (110 - 100) / 105
