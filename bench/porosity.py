@@ -11,20 +11,15 @@ import pathlib
 
 import numpy as np
 
-from bench.smoothing import BLOCK_M, GRAINS, MESH, REPEATS, _interleaved_median_s
+from bench.smoothing import GRAINS, MESH, REPEATS, _interleaved_median_s, paper_exchange_inputs
 from coupling import compute_exchange
 from coupling.porosity import cap_weights, divided_weights
 
-METHODS = {"divided": divided_weights, "caps": lambda mesh, p, r: cap_weights(mesh, p, r)}
+METHODS = {"divided": divided_weights, "caps": cap_weights}
 
 
 def main():
-    rng = np.random.default_rng(0)
-    radii = np.where(rng.uniform(size=GRAINS) < 0.5, 0.02, 0.04)
-    pos = rng.uniform(0.05, 1.0, (GRAINS, 3)) * np.array(BLOCK_M)
-    vel = rng.normal(size=(GRAINS, 3))
-    u = rng.normal(size=(MESH.n_cells, 3))
-    alpha = np.ones(MESH.n_cells)
+    pos, vel, radii, u, alpha = paper_exchange_inputs(np.random.default_rng(0))
     exchange = _interleaved_median_s({
         name: (lambda name=name: compute_exchange(MESH, pos, vel, radii, u, alpha,
                                                   gravity_m_s2=(5.6, -8.0, 0.0), porosity=name))

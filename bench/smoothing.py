@@ -55,13 +55,19 @@ def seepage_resistance_ratios():
     return out
 
 
-def main():
-    rng = np.random.default_rng(0)
+def paper_exchange_inputs(rng):
+    """(positions, velocities, radii, fluid U, alpha) of the paper's grains at random centres
+    in the block and a random fluid velocity on MESH: what one exchange takes."""
     radii = np.where(rng.uniform(size=GRAINS) < 0.5, 0.02, 0.04)
     pos = rng.uniform(0.05, 1.0, (GRAINS, 3)) * np.array(BLOCK_M)
     vel = rng.normal(size=(GRAINS, 3))
     u = rng.normal(size=(MESH.n_cells, 3))
-    alpha = np.ones(MESH.n_cells)
+    return pos, vel, radii, u, np.ones(MESH.n_cells)
+
+
+def main():
+    rng = np.random.default_rng(0)
+    pos, vel, radii, u, alpha = paper_exchange_inputs(rng)
     field, vec = rng.uniform(size=MESH.n_cells), rng.normal(size=(MESH.n_cells, 3))
     models = {"none": 0.0, "implicit_diffusion": LENGTH_M}
     exchange = _interleaved_median_s({
