@@ -11,6 +11,6 @@ BARRIER_TYPES = Registry("barrier type", provider="barrier_builders.barrier_type
 BOND_LAWS = ("parallel_bond", "wire")      # barrier_builders.place
 
 DEFAULT_DRAG = "koch_hill"
-DEFAULT_POROSITY = "divided"
+DEFAULT_POROSITY = "caps"
 DEFAULT_BUOYANCY = "archimedes"
 DEFAULT_SMOOTHING = "none"

@@ -17,10 +17,16 @@ Then the drag the fluid feels in the solver, -Ksl (U - Us) per unit volume, sums
                                  = sum_i c_i (U_i - u_i) = sum_i F_i,
 so the fluid gets exactly minus the particles' drag, to rounding, for any weights summing to 1.
 
-Smoothing (smoothing.py, "none" by default) replaces eps_f, Ksl V and Ksl V Us by their smoothed
-fields before use: the particles see the smoothed eps_f, and the sums of Ksl V and Ksl V Us are
-kept, so the fluid's drag still sums to minus the particles' where U is uniform over the
-smoothing length (elsewhere they differ by sum_c (Ksl* - Ksl)_c V U_c).
+Smoothing (smoothing.py, S below, "none" by default) changes what the fluid sees, not a bed's
+resistance. The solver gets eps_f* = S(eps_f), Ksl* V = eps_f* S(Ksl V / eps_f) and
+Ksl* V Us* = S(Ksl V Us); each particle keeps the clamped eps_f of its own cells for its drag
+law and sees the smoothed superficial velocity there as an interstitial one,
+U_i = sum_c w_ic S(eps_f* U)_c / eps_f_c. S is symmetric on equal cells (sum S(a) b = sum a S(b)),
+so the fluid's drag still sums to exactly minus the particles' for any U, and where the
+superficial velocity q = eps_f* U is uniform (a bed's seepage, by continuity) S(q) = q and every
+particle feels its unsmoothed drag: smoothing spreads a bed's resistance sum Ksl V / eps_f over
+the cells without changing it. (Spreading Ksl V itself moves resistance into looser cells,
+where the water runs slower, and lowers a block's seepage resistance: bench.smoothing.)
 
 Model B (SPEC): only the drag is exchanged, and it carries the whole fluid-particle force
 (drag.py); the solver keeps the full rho g, which together with eps_f rho g is the reaction of
@@ -46,6 +52,7 @@ class ExchangeResult:
     # per cell (solver order)
     eps_f: np.ndarray               # (n,) clamped to [eps_f_min, 1]: send to the solver
     eps_f_unclamped: np.ndarray     # (n,) before clamping and smoothing
+    eps_f_particles: np.ndarray     # (n,) clamped, not smoothed: what the particles' drag sees
     k_sl_kg_m3_s: np.ndarray        # (n,) Ksl = sum_i w_ic V_p k_i / V_cell
     u_s_m_s: np.ndarray             # (n, 3) Ksl-weighted mean particle velocity (0 where Ksl = 0)
     # per particle
@@ -75,6 +82,13 @@ def _cell_field(name, value, n, k=None):
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"{name}: must be finite")
     return a
+
+
+def smoothed_coefficients(smooth, eps_f, eps_f_smoothed, k_v, k_v_u):
+    """(Ksl V, Ksl V Us) per cell for the solver: eps_f* S(Ksl V / eps_f), which keeps sum Ksl V /
+    eps_f (a bed's resistance to a uniform superficial flow), and S(Ksl V Us), which keeps the
+    particles' momentum sum; (Ksl V, Ksl V Us) for "none"."""
+    return eps_f_smoothed * smooth(k_v / eps_f), smooth(k_v_u)
 
 
 def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha, *,
@@ -115,9 +129,9 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
 
     rho_c = mixture_density(a, fluid.water.rho_kg_m3, fluid.air.rho_kg_m3)
     mu_c = a * fluid.water.mu_Pa_s + (1 - a) * fluid.air.mu_Pa_s
-    eps_p = w.gather(1.0 - eps_f)
+    eps_p = w.gather(1.0 - por.eps_f)
     rho_i, mu_i = w.gather(rho_c), w.gather(mu_c)
-    u_seen = w.gather(u_f)
+    u_seen = w.gather(smooth(eps_f[:, None] * u_f) / por.eps_f[:, None])
 
     N = r.shape[0]
     c = np.zeros(N)
@@ -130,8 +144,7 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     drag_N = c[:, None] * (u_seen - u_p)
 
     v_cell = mesh.volumes()
-    kv = smooth(w.scatter(c))                                 # Ksl V_cell
-    kvu = smooth(w.scatter(c[:, None] * u_p))
+    kv, kvu = smoothed_coefficients(smooth, por.eps_f, eps_f, w.scatter(c), w.scatter(c[:, None] * u_p))
     u_s = np.zeros((n, 3))
     pos = kv > 0
     u_s[pos] = kvu[pos] / kv[pos, None]
@@ -141,6 +154,6 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     if ins.any():
         buoy[ins] = buoy_fn(v_p[ins], rho_i[ins], None if gp_i is None else gp_i[ins], g)
 
-    return ExchangeResult(eps_f, por.eps_f_unclamped, kv / v_cell, u_s, drag_N, buoy, k_drag,
+    return ExchangeResult(eps_f, por.eps_f_unclamped, por.eps_f, kv / v_cell, u_s, drag_N, buoy, k_drag,
                           np.where(ins, eps_p, 0.0), re, u_seen, ins, por.n_outside,
                           por.n_clamped, w, v_cell, u_f)

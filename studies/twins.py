@@ -3,10 +3,10 @@ twins (the same scene with the time step changed by 1-2 %, so that only this cha
 run-to-run scatter separates them); a setting moves a result only if the groups' means differ
 by more than the groups' spreads ((max - min) / mean).
 
-    /usr/bin/python3 -m studies.twins RESULTS_DIR NAME=TAG,TAG,... NAME=TAG,TAG,... [--out FILE]
+    /usr/bin/python3 -m studies.twins RESULTS_DIR[:DIR...] NAME=TAG,TAG,... NAME=TAG,TAG,... [--out FILE]
 
-TAG is a run's tag (the HDF5 file ``*_<TAG>.h5`` in RESULTS_DIR); the first group is the
-reference of the relative differences.
+TAG is a run's tag (the one HDF5 file ``*_<TAG>.h5`` in the directories); the first group is
+the reference of the relative differences.
 """
 import argparse
 import glob
@@ -26,7 +26,7 @@ def group_values(results_dir, tags):
     """(runs, measures) array of MEASURES for the runs with these tags."""
     rows = []
     for tag in tags:
-        found = glob.glob(os.path.join(results_dir, f"*_{tag}.h5"))
+        found = [f for d in results_dir.split(os.pathsep) for f in glob.glob(os.path.join(d, f"*_{tag}.h5"))]
         if len(found) != 1:
             raise SystemExit(f"{results_dir}: {len(found)} files for tag {tag!r}, need one")
         m = R.metrics(R.load_run(found[0]))

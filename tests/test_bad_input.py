@@ -150,7 +150,7 @@ def test_centre_porosity_warns_when_a_crossing_grain_outruns_the_flow(steps, war
         msg = check_centre_porosity(scene, built, 2.63e-5)
     assert (msg is not None) == warned and len(caught) == int(warned)
     if warned:
-        assert "coupling.porosity='centre'" in msg and "'divided'" in msg
+        assert "coupling.porosity='centre'" in msg and "'caps'" in msg
         from fluid.case import channel_cells
         ch = scene.channel
         cell_m3 = ch.length_m * ch.height_m * ch.width_m / math.prod(channel_cells(ch, scene.fluid.cell_size_m))

@@ -113,23 +113,33 @@ def packed_bed(tmp_path_factory):
     return bed, BoxMesh((block, block, block), (n, n, n)), interior_cells(n)
 
 
-@pytest.mark.parametrize("smoothing_length_m", [0.0, 0.06])
 @pytest.mark.parametrize("u_sup", [1e-7, 1e-3, 5e-2])
-def test_random_packing_drop_against_ergun(packed_bed, u_sup, smoothing_length_m):
+def test_random_packing_drop_against_ergun(packed_bed, u_sup):
     """One cell away from the block's faces (the walls loosen the packing): the bed's drop lies
     within the range of Koch-Hill's drops at the cells' porosities (each grain sees a mean of
-    the cells it overlaps), and in creeping flow within 1.0-1.45 x Ergun at the mean porosity;
-    the same with the porosity and drag fields smoothed over a cell (issue 16)."""
+    the cells it overlaps), and in creeping flow within 1.0-1.45 x Ergun at the mean porosity."""
     bed, mesh, interior = packed_bed
-    smoothing = dict(smoothing="implicit_diffusion" if smoothing_length_m else "none",
-                     smoothing_length_m=smoothing_length_m)
-    dp, eps_cells = pressure_drop(bed.centres_m, bed.radii_m, mesh, interior, u_sup, **smoothing)
+    dp, eps_cells = pressure_drop(bed.centres_m, bed.radii_m, mesh, interior, u_sup)
     e_cells = eps_cells[interior]
     e_bed = float(np.mean(e_cells))
     assert 0.4 < e_bed < 0.6 and np.all(1 - e_cells >= 0.4)
     per_cell = np.array([koch_hill_dense(e, u_sup) for e in e_cells])
     assert per_cell.min() * (1 - 1e-9) <= dp <= per_cell.max() * (1 + 1e-9)
-    print(f"packing eps_f {e_bed:.3f} U {u_sup:g} m/s, smoothing {smoothing_length_m:g} m: "
+    print(f"packing eps_f {e_bed:.3f} U {u_sup:g} m/s: "
           f"exchange / Ergun {dp / ergun(e_bed, u_sup):.3f}")
     if u_sup <= 1e-7:
         assert 1.0 <= dp / ergun(e_bed, u_sup) <= 1.45
+
+
+@pytest.mark.parametrize("u_sup", [1e-7, 5e-2])
+def test_smoothing_keeps_the_random_beds_drop(packed_bed, u_sup):
+    """The same bed with the fields smoothed over a cell (issue 16): the drop over the whole
+    block in the same superficial flow is the unsmoothed one, though the fluid's eps_f and Ksl
+    per cell have moved."""
+    bed, mesh, _ = packed_bed
+    every = np.ones(mesh.n_cells, bool)
+    dp_raw, eps_raw = pressure_drop(bed.centres_m, bed.radii_m, mesh, every, u_sup)
+    dp_s, eps_s = pressure_drop(bed.centres_m, bed.radii_m, mesh, every, u_sup,
+                                smoothing="implicit_diffusion", smoothing_length_m=0.06)
+    assert np.abs(eps_s - eps_raw).max() > 0.02
+    assert dp_s == pytest.approx(dp_raw, rel=1e-9)

@@ -79,33 +79,39 @@ def test_none_is_the_identity_and_names_are_checked():
 
 
 def test_exchange_with_smoothing_keeps_the_totals():
-    """Smoothed eps_f stays in [eps_f_min, 1] and keeps the solid volume; Ksl V and Ksl V Us
-    sum to the particles' coefficients and momenta, so in a uniform fluid velocity the fluid still gets minus the particles'
-    drag; the particles see the smoothed eps_f."""
+    """Smoothed eps_f stays in [eps_f_min, 1] and keeps the solid volume; the particles keep their
+    unsmoothed eps_f; the fluid's drag is exactly minus the particles' for any fluid velocity;
+    in a uniform superficial flow every particle feels its unsmoothed drag (a bed's resistance
+    kept) although Ksl V itself is moved."""
     mesh = BoxMesh((1.0, 1.0, 1.0), (5, 5, 5))
     rng = np.random.default_rng(5)
     n = 300
     p = rng.uniform(0.05, 0.95, (n, 3))
     r = rng.uniform(0.01, 0.06, n)
     v = rng.normal(size=(n, 3))
-    u = np.tile([0.4, -0.2, 0.1], (mesh.n_cells, 1))
     a = np.ones(mesh.n_cells)
     kw = dict(gravity_m_s2=(0.0, -9.81, 0.0), porosity="divided")
-    raw = compute_exchange(mesh, p, v, r, u, a, **kw)
-    sm = compute_exchange(mesh, p, v, r, u, a, smoothing="implicit_diffusion", smoothing_length_m=0.3, **kw)
+    smooth_kw = dict(smoothing="implicit_diffusion", smoothing_length_m=0.3)
+    u_any = rng.normal(size=(mesh.n_cells, 3))
+    raw = compute_exchange(mesh, p, v, r, u_any, a, **kw)
+    sm = compute_exchange(mesh, p, v, r, u_any, a, **smooth_kw, **kw)
     vol = mesh.cell_volume_m3
     assert np.sum(1 - sm.eps_f) * vol == pytest.approx(np.sum(1 - raw.eps_f) * vol, rel=1e-12)
     assert sm.eps_f.min() >= raw.eps_f.min() - 1e-14 and sm.eps_f.max() <= 1.0 + 1e-14
     assert np.ptp(sm.eps_f) < np.ptp(raw.eps_f)
+    np.testing.assert_array_equal(sm.eps_p, raw.eps_p)
+    np.testing.assert_array_equal(sm.eps_f_particles, raw.eps_f)
     c = particle_volumes_m3(r) * sm.k_drag_kg_m3_s * sm.inside     # each particle's N s/m
-    assert np.sum(sm.k_sl_kg_m3_s) * vol == pytest.approx(c.sum(), rel=1e-12)
     np.testing.assert_allclose((sm.k_sl_kg_m3_s[:, None] * sm.u_s_m_s).sum(axis=0) * vol,
                                (c[:, None] * v).sum(axis=0), rtol=1e-11)
-    smooth = smoother("implicit_diffusion", mesh, 0.3)       # checked against a sparse solve above
-    np.testing.assert_allclose(sm.k_sl_kg_m3_s * vol, smooth(sm.weights.scatter(c)), rtol=1e-12)
-    np.testing.assert_allclose(sm.k_sl_kg_m3_s[:, None] * sm.u_s_m_s * vol,
-                               smooth(sm.weights.scatter(c[:, None] * v)), rtol=1e-10, atol=1e-12)
     scale = np.abs(sm.drag_N).sum()
     assert np.abs(sm.drag_N.sum(axis=0) + sm.drag_on_fluid_N().sum(axis=0)).max() <= 1e-11 * scale
-    np.testing.assert_allclose(sm.eps_p[sm.inside], sm.weights.gather(1 - sm.eps_f)[sm.inside], rtol=1e-12)
-    assert not np.allclose(sm.eps_p, raw.eps_p)
+    assert not np.allclose(sm.drag_N, raw.drag_N)
+
+    q = np.array([0.4, -0.2, 0.1])                       # superficial velocity, uniform
+    plug_raw = compute_exchange(mesh, p, v, r, q / raw.eps_f[:, None], a, **kw)
+    plug_sm = compute_exchange(mesh, p, v, r, q / sm.eps_f[:, None], a, **smooth_kw, **kw)
+    np.testing.assert_allclose(plug_sm.drag_N, plug_raw.drag_N, rtol=1e-9, atol=1e-12 * scale)
+    np.testing.assert_allclose(plug_sm.drag_on_fluid_N().sum(axis=0), plug_raw.drag_on_fluid_N().sum(axis=0),
+                               rtol=1e-9)
+    assert not np.allclose(plug_sm.k_sl_kg_m3_s, plug_raw.k_sl_kg_m3_s, rtol=1e-3)

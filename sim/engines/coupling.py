@@ -129,7 +129,7 @@ def check_centre_porosity(scene, built, dt_s):
     msg = (f"coupling.porosity='centre': a grain of {v_p_m3:.3g} m^3 crossing a face of the "
            f"{cell_m3 ** (1.0 / 3.0):.3g} m cells within one exchange ({interval_s:.3g} s) displaces "
            f"water at about {speed:.3g} m/s, above debris.max_impact_speed_m_s={limit!r}: moving "
-           f"dense debris makes the solver diverge this way; use 'divided', larger cells or a "
+           f"dense debris makes the solver diverge this way; use 'caps', larger cells or a "
            f"longer coupling interval")
     warnings.warn(msg)
     return msg
