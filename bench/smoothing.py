@@ -13,6 +13,7 @@ import time
 import numpy as np
 
 from coupling import BoxMesh, compute_exchange
+from coupling.exchange import smoothed_coefficients
 from coupling.smoothing import smoother
 
 REPEATS = 20
@@ -39,19 +40,20 @@ def seepage_resistance_ratios():
     """What smoothing does to a porous block's resistance to seepage: the block of
     tests/test_fluid_seepage.py (eps_f 0.5 over 32 of a 1 m column's 80 cells, Ksl uniform)
     smoothed over 1, 2 and 4 cells; in plug flow q = eps_f U the drop is q sum(Ksl / eps_f) dy,
-    so the ratio of that sum after and before is the resistance kept."""
+    so the ratio of that sum after and before is the resistance kept: by the exchange's
+    smoothing (``smoothed_coefficients``) and by spreading Ksl V itself, as constDiffSmoothing does."""
     ny = 80
     mesh = BoxMesh((1.0 / ny, 1.0, 1.0 / ny), (1, ny, 1))
     y = (np.arange(ny) + 0.5) / ny
     block = (y > 0.3) & (y < 0.7)
     eps, ksl = np.where(block, 0.5, 1.0), np.where(block, 4.905e5, 0.0)
-    vol = mesh.cell_volume_m3
-    out = {}
+    out = {"exchange": {}, "ksl_spread": {}}
     for cells in (1, 2, 4):
         smooth = smoother("implicit_diffusion", mesh, cells / ny)
-        eps_s = 1.0 - smooth((1.0 - eps) * vol) / vol
-        ksl_s = smooth(ksl * vol) / vol
-        out[str(cells)] = float(np.sum(ksl_s / eps_s) / np.sum(ksl / eps))
+        eps_s = 1.0 - smooth(1.0 - eps)
+        kept = smoothed_coefficients(smooth, eps, eps_s, ksl, np.zeros((ny, 3)))[0]
+        out["exchange"][str(cells)] = float(np.sum(kept / eps_s) / np.sum(ksl / eps))
+        out["ksl_spread"][str(cells)] = float(np.sum(smooth(ksl) / eps_s) / np.sum(ksl / eps))
     return out
 
 

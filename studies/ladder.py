@@ -42,7 +42,7 @@ LABELS = {"peak_impact_N": "peak force", "peak_impact_smoothed_N": "peak of 50 m
 UNITS = {"peak_impact_N": "N", "peak_impact_smoothed_N": "N", "stationary_impact_N": "N",
          "retained_mass_kg": "kg", "max_elongation_m": "m"}
 KNOBS = ("finest", "base", "dt_safety", "stiffness", "cell", "coupling", "porosity", "breakage",
-         "preset", "weak_breakage", "scatter", "seed")
+         "preset", "weak_breakage", "scatter", "seed", "smoothed")
 
 
 def knob_of(desc):

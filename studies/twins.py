@@ -1,7 +1,9 @@
 """Two settings compared against the scatter of their own twins: each group is a run and its
 twins (the same scene with the time step changed by 1-2 %, so that only this chaotic flow's
 run-to-run scatter separates them); a setting moves a result only if the groups' means differ
-by more than the groups' spreads ((max - min) / mean).
+by more than the groups' spreads ((max - min) / mean); a difference within the spreads whose
+groups' ranges do not overlap is said so (every run of one group above, or below, every run of
+the other: a move that more twins would tell).
 
     /usr/bin/python3 -m studies.twins RESULTS_DIR[:DIR...] NAME=TAG,TAG,... NAME=TAG,TAG,... [--out FILE]
 
@@ -51,7 +53,9 @@ def table(results_dir, groups):
         for n in names[1:]:
             diff = vals[n][:, j].mean() / ref[:, j].mean() - 1
             beyond = abs(diff) > max(spread(vals[n])[j], spread(ref)[j])
-            cells.append(f"{100 * diff:+.1f} %" + (" (beyond the spreads)" if beyond else " (within the spreads)"))
+            apart = vals[n][:, j].min() > ref[:, j].max() or vals[n][:, j].max() < ref[:, j].min()
+            verdict = "beyond the spreads" if beyond else "within the spreads" + ("; no run of one in the other's range" if apart else "")
+            cells.append(f"{100 * diff:+.1f} % ({verdict})")
         lines.append("| " + " | ".join(cells) + " |")
     counts = ", ".join(f"{n}: {len(t)} runs ({', '.join(t)})" for n, t in groups.items())
     return "\n".join(lines) + f"\n\nGroups: {counts}.\n"

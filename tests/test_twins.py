@@ -16,3 +16,13 @@ def test_a_difference_is_beyond_the_spreads_only_when_it_exceeds_both(monkeypatc
     # 50 ms peak: +2 % against a 9.5 % spread: within
     assert "+2.0 % (within the spreads)" in rows["peak of 50 ms mean [N]"]
     assert T.spread(base)[0] == (110 - 100) / 105
+
+
+def test_groups_whose_ranges_do_not_overlap_are_said_so(monkeypatch):
+    ref = np.array([[100.0, 10.0, 400.0, 0.9, 0.1, 50.0], [140.0, 11.0, 460.0, 0.9, 0.1, 50.0]])
+    new = np.array([[104.0, 10.5, 470.0, 0.9, 0.1, 50.0], [150.0, 10.6, 500.0, 0.9, 0.1, 50.0]])
+    monkeypatch.setattr(T, "group_values", lambda d, tags: {"a": ref, "b": new}[tags[0]])
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in T.table("unused", {"ref": ["a"], "new": ["b"]}).splitlines()}
+    # stationary: +11.2 % against spreads of 14 % and 6.2 %, 470-500 above 400-460
+    assert "(within the spreads; no run of one in the other's range)" in rows["stationary force [N]"]
+    assert "+5.8 % (within the spreads) |" in rows["peak force [N]"]      # 104-150 overlaps 100-140
