@@ -151,22 +151,23 @@ class Debris:
     """Debris grains: a packing (``DebrisSpec``, packed by ``sim.packing``) and/or hand-placed spheres.
 
     In a channel scene a grain that crosses F3 (x > length) or F4 (y > height) counts as
-    passed, and is removed from the scene at the next check (every ``removal_interval_steps``:
-    soon, or a grain thrown over F4 could fall back in).
+    passed, and is removed from the scene at the next check, every ``removal_interval_s``: soon
+    enough that a grain thrown over F4 cannot fall back in (it rises for its speed / g, a tenth
+    of a second at 1 m/s), and a grain past F3 has fallen clear of the channel's end.
     ``max_impact_speed_m_s`` is the fastest contact the time step must resolve.
     ``initial_velocity_m_s`` is the packing's grains' velocity at the start (loose spheres
     carry their own); it may not exceed ``max_impact_speed_m_s``."""
     packing: DebrisSpec = None
     spheres: tuple = ()
     material: ContactMaterial = DEBRIS
-    removal_interval_steps: int = 50
+    removal_interval_s: float = 0.005
     max_impact_speed_m_s: float = 10.0
     initial_velocity_m_s: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         if self.packing is None and not self.spheres:
             raise ParameterError("debris: needs a packing or at least one sphere")
-        check_int("debris.removal_interval_steps", self.removal_interval_steps, lo=1)
+        positive("debris.removal_interval_s", self.removal_interval_s)
         positive("debris.max_impact_speed_m_s", self.max_impact_speed_m_s)
         v = self.initial_velocity_m_s
         if len(v) != 3 or not all(math.isfinite(c) for c in v):

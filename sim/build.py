@@ -68,6 +68,7 @@ class Built:
     coupling: object = None
     coupling_interval_steps: int = 0
     watchdog: object = None
+    velocity_marks: object = None
     static_reached: bool = False
     settled: object = None
 
@@ -352,11 +353,11 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
     if built.breakage is not None:
         engines.append(PyRunner(command="_debrisflow_built.breakage()", iterPeriod=1,
                                 label="bond_breakage"))
-    if built.debris is not None and scene.channel is not None:
-        engines.append(PyRunner(command="_debrisflow_built.debris()",
-                                iterPeriod=scene.debris.removal_interval_steps, label="debris_removal"))
     built.dt_s = _choose_dt(scene, built)
     O.dt = built.dt_s                       # the coupling interval is a number of DEM steps
+    if built.debris is not None and scene.channel is not None:
+        engines.append(PyRunner(command="_debrisflow_built.debris()", label="debris_removal",
+                                iterPeriod=max(1, int(scene.debris.removal_interval_s / built.dt_s))))
     if scene.fluid is not None:
         from .engines.coupling import FluidCoupling, check_centre_porosity, check_interval, interval_steps_for
         built.coupling_interval_steps = interval_steps_for(scene, built, built.dt_s)
@@ -380,6 +381,12 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
         built.dispatcher = rep.Dispatcher(built, chosen, built.writer, period * built.dt_s)
         engines.append(PyRunner(command="_debrisflow_built.dispatcher()", iterPeriod=period,
                                 label="reporters"))
+    readers = [e for e in engines if e.label in ("fluid_coupling", "reporters")]
+    if built.debris is not None and readers:     # after the velocity readers, before newton
+        from .engines.marks import VelocityMarks
+        built.velocity_marks = VelocityMarks(built.debris, [e.label for e in readers])
+        engines.append(PyRunner(command="_debrisflow_built.velocity_marks()",
+                                iterPeriod=built.velocity_marks.first_period(readers), label="velocity_mark"))
     if scene.run.relaxation != "none":     # before newton: it needs this step's forces
         built.kinetic_damping = KineticDamping(built.placed.body_ids[~built.placed.net.anchored])
         engines.append(PyRunner(command="_debrisflow_built.kinetic_damping()", iterPeriod=1,

@@ -1,7 +1,13 @@
-"""Bulk positions from YADE: ``utils.coordsAndDisplacements`` returns one axis of every
-existing body in id order (C++, about 30 ns a body, against about 4 us a body for
-``O.bodies[i].state.pos`` in Python). ``BodyTable`` keeps the sorted ids of the existing
-bodies so that rows can be matched to ids; it must be told of every body erased."""
+"""Bulk positions and velocities from YADE: ``utils.coordsAndDisplacements`` returns one axis of
+every existing body's position and displacement from its reference position in id order (C++,
+against a Python pass over ``O.bodies[i].state``). ``BodyTable`` keeps the sorted ids of the
+existing bodies so that rows can be matched to ids; it must be told of every body erased.
+
+YADE has no bulk velocity accessor. NewtonIntegrator moves every body by vel dt after updating
+vel, so a step after ``mark_velocities`` (``utils.setRefSe3``: reference = current position)
+the displacements are this step's vel dt: the velocities in bulk, to the rounding of the
+positions (|x| 1e-16 / dt). Any other step reads them one body at a time.
+"""
 import numpy as np
 
 
@@ -9,6 +15,19 @@ class BodyTable:
     def __init__(self):
         from yade import O
         self.ids = np.array([b.id for b in O.bodies if b is not None], dtype=np.int64)
+        self._mark = None           # (O.iter, O.dt) of the last mark_velocities()
+
+    def mark_velocities(self):
+        """Set every body's reference position to its position now, so that the next step's
+        velocities can be read in bulk (``velocities``); run before NewtonIntegrator."""
+        from yade import O, utils
+        utils.setRefSe3()
+        self._mark = (O.iter, O.dt)
+
+    def velocities_in_bulk(self):
+        """Whether this step's velocities come from the displacements (marked a step before)."""
+        from yade import O
+        return self._mark is not None and self._mark == (O.iter - 1, O.dt)
 
     def erase(self, ids):
         from yade import O
@@ -16,14 +35,19 @@ class BodyTable:
             O.bodies.erase(int(i))
         self.ids = np.setdiff1d(self.ids, np.asarray(ids, dtype=np.int64), assume_unique=True)
 
-    def all_positions(self):
-        """(len(self.ids), 3) positions of every existing body, in id order."""
+    def _read_all(self):
+        """(positions, displacements from the reference positions), (len(self.ids), 3) each."""
         from yade import utils
-        xyz = np.column_stack([np.asarray(utils.coordsAndDisplacements(axis)[0]) for axis in range(3)])
+        axes = [utils.coordsAndDisplacements(axis) for axis in range(3)]
+        xyz = np.column_stack([np.asarray(a[0]) for a in axes])
         if len(xyz) != len(self.ids):
             raise RuntimeError(f"BodyTable: {len(self.ids)} bodies known, YADE has {len(xyz)}; "
                                "a body was added or erased behind the table's back")
-        return xyz
+        return xyz, np.column_stack([np.asarray(a[1]) for a in axes])
+
+    def all_positions(self):
+        """(len(self.ids), 3) positions of every existing body, in id order."""
+        return self._read_all()[0]
 
     def positions(self, ids, all_positions=None):
         """(len(ids), 3) positions of the given existing bodies, picked from ``all_positions``
@@ -32,8 +56,21 @@ class BodyTable:
         return xyz[np.searchsorted(self.ids, ids)]
 
     def velocities(self, ids):
-        """(len(ids), 3) velocities: YADE has no bulk accessor, so one Python pass, indexing
-        each Vector3 (tuple() of it is 3x slower)."""
+        """(len(ids), 3) velocities: in bulk when ``velocities_in_bulk()``, else one Python
+        pass, indexing each Vector3 (tuple() of it is 3x slower)."""
+        return self.positions_and_velocities(ids)[1] if self.velocities_in_bulk() else self._velocities_one_by_one(ids)
+
+    def positions_and_velocities(self, ids):
+        """(positions, velocities) of the given existing bodies, (len(ids), 3) each, from one
+        bulk read when ``velocities_in_bulk()``."""
+        from yade import O
+        xyz, disp = self._read_all()
+        rows = np.searchsorted(self.ids, ids)
+        vel = disp[rows] / O.dt if self.velocities_in_bulk() else self._velocities_one_by_one(ids)
+        return xyz[rows], vel
+
+    @staticmethod
+    def _velocities_one_by_one(ids):
         from yade import O
         bodies = O.bodies
         rows = []

@@ -419,7 +419,7 @@ def test_grains_leaving_every_open_face_and_the_fluid_mesh_stay_accounted(tmp_pa
              LooseSphere((1.8, ch.height_m - 0.05, 0.16), r, (0.0, 5.0, 0.0)),    # out at F4
              LooseSphere((2.0, ch.height_m + 0.05, 0.16), r, (0.0, 1.0, 0.0)))    # above F4
     scene = dataclasses.replace(scene, debris=dataclasses.replace(scene.debris, spheres=loose,
-                                                                  removal_interval_steps=2000))
+                                                                  removal_interval_s=0.02))
     built = build(scene)
     c = built.coupling
     assert c.mesh.size_m == (ch.length_m, ch.height_m, ch.width_m)

@@ -6,6 +6,7 @@
     removal.DebrisAccounting     grains leaving through F3 / F4, the mass accounting
     coupling.FluidCoupling       the exchange with the OpenFOAM solver
     watchdog.Watchdog            stops a run going wrong, naming what, where and when
+    marks.VelocityMarks          a step before each velocity read, so that it is read in bulk
 
 An engine that keeps state between steps gives it as ``state()`` (picklable) and takes it
 back with ``restore(state)``; ``sim.checkpoint`` saves and restores them through these alone.

@@ -227,7 +227,7 @@ class FluidCoupling:
             t0 = time.perf_counter()
             ids = self._alive()
             table = self.built.debris.table
-            pos, vel = table.positions(ids), table.velocities(ids)
+            pos, vel = table.positions_and_velocities(ids)
             bodies = O.bodies
             radii = self.all_radii[np.searchsorted(self.all_ids, ids)]
             t1 = time.perf_counter()
