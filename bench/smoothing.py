@@ -76,8 +76,8 @@ def main():
         name: (lambda name=name, length=length: compute_exchange(
             MESH, pos, vel, radii, u, alpha, gravity_m_s2=(5.6, -8.0, 0.0), smoothing=name,
             smoothing_length_m=length)) for name, length in models.items()})
-    fields = _interleaved_median_s({   # eps_f, Ksl V, Ksl V Us: what one exchange smooths
-        name: (lambda s=smoother(name, MESH, length): (s(field), s(field), s(vec))) for name, length in models.items()})
+    fields = _interleaved_median_s({   # eps_f, Ksl V / eps_f, Ksl V Us, eps_f U: what one exchange smooths
+        name: (lambda s=smoother(name, MESH, length): (s(field), s(field), s(vec), s(vec))) for name, length in models.items()})
     out = {"mesh_cells": MESH.n_cells, "grains": GRAINS, "length_m": LENGTH_M, "repeats": REPEATS,
            "models": {name: {"exchange_ms": 1e3 * exchange[name], "smoothing_ms_per_exchange": 1e3 * fields[name]}
                       for name in models},
