@@ -22,7 +22,7 @@ import time
 
 STEPS = 20000
 WARMUP_STEPS = 500
-PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog")
+PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog", "velocity_mark")
 
 
 def _scene(out_dir):

@@ -24,7 +24,7 @@ import sys
 import tempfile
 import time
 
-PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog", "fluid_coupling")
+PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog", "fluid_coupling", "velocity_mark")
 
 
 def _scene(preset, out_dir):

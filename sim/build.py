@@ -139,7 +139,7 @@ def _choose_dt(scene, built):
 def default_reporters(scene):
     """The reporters a scene's components call for, at the scene's report interval."""
     dt = scene.outputs.report_interval_s
-    out = [rep.EnergyReporter(dt)]
+    out = [rep.EnergyReporter(dt), rep.RunCostReporter(dt)]
     if scene.barrier is not None:
         out += [rep.AnchorReactionReporter(dt), rep.BondForceReporter(dt), rep.NetDeformationReporter(dt)]
     if scene.debris is not None:

@@ -131,15 +131,15 @@ def scene_from_params(p):
                        checkpoint_interval_s=p["checkpoint_interval_s"]))
 
 
-def expected_cost_s(grains, nodes, steps, particle_steps_per_s=1.0e6):
-    """A rough wall-time estimate from PLATFORM_NOTES' measured throughput."""
-    return steps * (grains + nodes) / particle_steps_per_s
-
-
 def describe(built):
+    from .cost import describe_cost
     steps = math.ceil(built.scene.run.end_time_s / built.dt_s)
     grains = len(built.debris.ids)
     nodes = len(built.placed.body_ids)
-    return (f"{grains} grains, {nodes} barrier nodes, {len(built.placed.bond_body_ids)} bonds; "
-            f"dt = {built.dt_s:.3g} s (limit {built.dt_limit_s:.3g} s), {steps} steps, "
-            f"expected about {expected_cost_s(grains, nodes, steps) / 60:.0f} min")
+    bonds = len(built.placed.bond_body_ids)
+    coupled = built.coupling is not None
+    cost = describe_cost(steps, grains + nodes, grains, bonds,
+                         exchanges=steps // built.coupling_interval_steps if coupled else 0,
+                         cells=built.coupling.mesh.n_cells if coupled else 0)
+    return (f"{grains} grains, {nodes} barrier nodes, {bonds} bonds; "
+            f"dt = {built.dt_s:.3g} s (limit {built.dt_limit_s:.3g} s), {steps} steps, {cost}")

@@ -86,6 +86,14 @@ class State:
     def _read_coupling_wall_s(self):
         return dict(self._built.coupling.wall)
 
+    def _read_run_cost(self):
+        """(wall s, CPU s) of the run so far (``RunClock``), bodies, interactions the collider
+        keeps, and those that are real (contacts and bonds)."""
+        from yade import O
+        clock, debris = self._built.clock, self._built.debris
+        bodies = len(debris.table.ids) if debris is not None else sum(1 for b in O.bodies if b is not None)
+        return clock.wall_s(), clock.cpu_s(), bodies, len(O.interactions), O.interactions.countReal()
+
     def _read_kinetic_energy_J(self):
         from yade import utils
         return utils.kineticEnergy()
@@ -198,6 +206,24 @@ class EnergyReporter(Reporter):
     def report(self, state, writer):
         writer.append(self.name, "time_s", state.time_s, "s")
         writer.append(self.name, "kinetic_energy_J", state.kinetic_energy_J, "J")
+
+
+class RunCostReporter(Reporter):
+    """What the run has cost so far and what its cost follows: wall and CPU time, steps,
+    bodies, interactions (all the collider keeps, and the real ones)."""
+    name = "cost"
+    needs = ("run_cost",)
+
+    def report(self, state, writer):
+        wall, cpu, bodies, interactions, real = state.run_cost
+        g = self.name
+        writer.append(g, "time_s", state.time_s, "s")
+        writer.append(g, "steps", state.iter, "1")
+        writer.append(g, "wall_s", wall, "s")
+        writer.append(g, "cpu_s", cpu, "s")
+        writer.append(g, "bodies", bodies, "1")
+        writer.append(g, "interactions", interactions, "1")
+        writer.append(g, "real_interactions", real, "1")
 
 
 class AnchorReactionReporter(Reporter):
