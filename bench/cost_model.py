@@ -1,18 +1,20 @@
 """The cost model of ``sim.cost``: its rates fitted on whole runs of small presets, then checked
-on whole runs of larger ones, each alone on the machine with one OpenMP thread.
+on whole runs of larger ones, each alone on the machine, with 1 and with 2 OpenMP threads.
 
-    /usr/bin/python3 -m bench.cost_model [--only NAME ...] [--fit]
+    /usr/bin/python3 -m bench.cost_model [--threads N ...] [--only NAME ...] [--fit]
         -> bench/cost_model_results.json (every run and the check), sim/cost_rates.json (the rates)
 
 Each run is a fresh process (``run_one``) that builds the 35 deg, phi 0.4983, Barrier I scene
-and runs it whole; its HDF5 ``series/cost`` (wall time, steps, bodies, interactions at every
-report) and ``series/fluid`` (the coupling's gather, exchange and solver times) are what the
-fit reads. Rates: the DEM's wall time per step, less the coupling's, against bodies and
-interactions by least squares over the report windows of the CALIBRATION runs; the exchange's
-per grain and the solver's per cell from their totals; interactions per grain (beyond the bonds)
-as their mean. The check predicts every run from its scene alone (steps, bodies, grains, bonds,
-exchanges, cells) and compares with its measured stepping wall time. Runs already in the
-results file are not rerun unless named with --only."""
+and runs it whole; its record keeps what the fit needs from its HDF5 ``series/cost`` (wall time,
+steps, bodies, interactions at every report) and ``series/fluid`` (the coupling's gather,
+exchange, waiting and solver times), so that ``--fit`` needs no run file. Rates, by
+non-negative least squares over the CALIBRATION runs: the DEM's wall time per step (the run's,
+less the exchanges and the waits for the solver) against the step-weighted mean bodies and
+interactions, in relative error; the exchange's time against grains, the solver's against
+cells (each a fixed part and a rate); interactions per grain (beyond the bonds) as their mean.
+The check predicts every run from its scene alone (steps, bodies, grains, bonds, exchanges,
+cells) and compares with its measured stepping wall time. Runs already in the results file are
+not rerun unless named with --only."""
 import argparse
 import json
 import os
@@ -27,6 +29,7 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).parent
 RESULTS = HERE / "cost_model_results.json"
+RATES_PATH = HERE.parent / "sim" / "cost_rates.json"
 RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "test_dry": ("test", "dry", None),
     "test_mixture": ("test", "mixture", None),
@@ -34,8 +37,12 @@ RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "quick_dry": ("quick", "dry", None),
     "study_mixture": ("study", "mixture", None),
     "design_mixture_1.5s": ("design", "mixture", 1.5),
+    "design_mixture_7.5s": ("design", "mixture", 7.5),
 }
-CALIBRATION = ("test_dry", "test_mixture", "reference_mixture")
+CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "quick_dry")
+# the paper-scale check: 1.5 s on 1 thread (15 min), the whole 7.5 s on 2 (the issue's goal)
+RUNS_BY_THREADS = {1: [n for n in RUNS if n != "design_mixture_7.5s"],
+                   2: [n for n in RUNS if n != "design_mixture_1.5s"]}
 
 
 def run_one(name, out_dir):
@@ -56,56 +63,67 @@ def run_one(name, out_dir):
                bonds=len(built.placed.bond_body_ids), cells=built.coupling.mesh.n_cells if coupled else 0,
                interval_steps=built.coupling_interval_steps if coupled else 0)
     wall = run(built, progress=False)
-    rec.update(steps=int(O.iter), wall_s=float(wall), exchanges=built.coupling.exchanges if coupled else 0,
-               h5=built.scene.outputs.h5_path)
+    rec.update(steps=int(O.iter), wall_s=float(wall), exchanges=built.coupling.exchanges if coupled else 0)
+    rec.update(_aggregates(built.scene.outputs.h5_path))
     print("COST_RECORD " + json.dumps(rec), flush=True)
 
 
-def _series(h5_path):
+def _aggregates(h5_path):
+    """What the fit reads from a run's HDF5 file: step-weighted mean bodies and interactions, the
+    DEM's own wall time, the exchanges' and the solver's."""
     import h5py
     with h5py.File(h5_path, "r") as f:
-        out = {k: f["series/cost"][k][:, 0] for k in ("steps", "wall_s", "bodies", "interactions")}
-        if "series/fluid" in f:
-            fl = f["series/fluid"]
-            out["coupling_s"] = fl["wall_gather_s"][:, 0] + fl["wall_exchange_s"][:, 0]
-            out["solver_s"] = fl["wall_fluid_solver_s"][:, 0]
-    return out
+        c = {k: f["series/cost"][k][:, 0] for k in ("steps", "wall_s", "bodies", "interactions")}
+        fl = {k: float(f["series/fluid"][f"wall_{k}"][-1, 0]) for k in ("gather_s", "exchange_s", "fluid_wait_s",
+                                                                        "fluid_solver_s")} \
+            if "series/fluid" in f else dict.fromkeys(("gather_s", "exchange_s", "fluid_wait_s", "fluid_solver_s"), 0.0)
+    d_steps = np.diff(c["steps"])
+    mean = {k: float(np.sum(0.5 * (c[k][1:] + c[k][:-1]) * d_steps) / np.sum(d_steps)) for k in ("bodies", "interactions")}
+    coupling = fl["gather_s"] + fl["exchange_s"]
+    return dict(mean_bodies=mean["bodies"], mean_interactions=mean["interactions"],
+                reported_wall_s=float(c["wall_s"][-1] - c["wall_s"][0]), reported_steps=int(c["steps"][-1] - c["steps"][0]),
+                coupling_s=coupling, fluid_wait_s=fl["fluid_wait_s"], solver_s=fl["fluid_solver_s"],
+                dem_wall_s=float(c["wall_s"][-1] - c["wall_s"][0]) - coupling - fl["fluid_wait_s"])
+
+
+def _nnls(a, y, relative=True):
+    """Non-negative least squares of a x = y, in relative error if ``relative``."""
+    from scipy.optimize import nnls
+    a, y = np.asarray(a, float), np.asarray(y, float)
+    w = 1 / y if relative else np.ones_like(y)
+    return nnls(a * w[:, None], y * w)[0]
 
 
 def fit(records):
-    """The rates from the CALIBRATION runs' series."""
-    rows, ys, weights, per_grain = [], [], [], []
-    exchange, solver = [], []
-    for rec in (r for r in records if r["name"] in CALIBRATION):
-        s = _series(rec["h5"])
-        d_steps = np.diff(s["steps"])
-        ok = d_steps > 0
-        d_wall = np.diff(s["wall_s"]) - (np.diff(s["coupling_s"]) if "coupling_s" in s else 0.0)
-        bodies = 0.5 * (s["bodies"][1:] + s["bodies"][:-1])
-        inter = 0.5 * (s["interactions"][1:] + s["interactions"][:-1])
-        rows += list(np.column_stack([bodies, inter])[ok])
-        ys += list((d_wall / np.maximum(d_steps, 1))[ok])
-        weights += list(d_steps[ok])
-        per_grain.append(float(np.mean((s["interactions"] - rec["bonds"]) / rec["grains"])))
-        if rec["exchanges"]:
-            exchange.append(s["coupling_s"][-1] / rec["exchanges"] / rec["grains"])
-            solver.append(s["solver_s"][-1] / rec["exchanges"] / rec["cells"])
-    a, y, w = np.array(rows), np.array(ys), np.sqrt(np.array(weights, float))
-    (c_body, c_inter), *_ = np.linalg.lstsq(a * w[:, None], y * w, rcond=None)
+    """The rates from the CALIBRATION runs' records."""
+    cal = [r for r in records if r["name"] in CALIBRATION]
+    c_body, c_inter = _nnls([[r["mean_bodies"], r["mean_interactions"]] for r in cal],
+                            [r["dem_wall_s"] / r["reported_steps"] for r in cal])
+    coupled = [r for r in cal if r["exchanges"]]
+    ex0, ex_grain = _nnls([[1.0, r["grains"]] for r in coupled], [r["coupling_s"] / r["exchanges"] for r in coupled])
+    sol0, sol_cell = _nnls([[1.0, r["cells"]] for r in coupled], [r["solver_s"] / r["exchanges"] for r in coupled])
+    per_grain = [(r["mean_interactions"] - r["bonds"]) / r["grains"] for r in cal]
     return dict(body_step_s=float(c_body), interaction_step_s=float(c_inter),
                 interactions_per_grain=float(np.mean(per_grain)),
-                exchange_grain_s=float(np.mean(exchange)), exchange_cell_s=0.0,
-                solver_cell_s=float(np.mean(solver)))
+                exchange_s=float(ex0), exchange_grain_s=float(ex_grain),
+                solver_s=float(sol0), solver_cell_s=float(sol_cell))
 
 
 def check(records, rates):
-    from sim.cost import predicted_wall_s
+    """Every run predicted from its scene, whole and by part, against what it measured."""
+    from sim import cost
     out = {}
     for rec in records:
-        pred = predicted_wall_s(rates, steps=rec["steps"], bodies=rec["grains"] + rec["nodes"], grains=rec["grains"],
-                                bonds=rec["bonds"], exchanges=rec["exchanges"], cells=rec["cells"])
-        out[rec["name"]] = dict(measured_wall_s=rec["wall_s"], predicted_wall_s=pred,
-                                error=pred / rec["wall_s"] - 1, calibration=rec["name"] in CALIBRATION)
+        pred = cost.predicted_wall_s(rates, steps=rec["steps"], bodies=rec["grains"] + rec["nodes"], grains=rec["grains"],
+                                     bonds=rec["bonds"], exchanges=rec["exchanges"], cells=rec["cells"])
+        inter = cost.estimated_interactions(rec["grains"], rec["bonds"], rates)
+        dem = rec["reported_steps"] * cost.dem_step_s(rates, bodies=rec["grains"] + rec["nodes"], interactions=inter)
+        out[rec["name"]] = dict(measured_wall_s=rec["wall_s"], predicted_wall_s=pred, error=pred / rec["wall_s"] - 1,
+                                dem_error=dem / rec["dem_wall_s"] - 1,
+                                interactions_error=inter / rec["mean_interactions"] - 1,
+                                exchange_error=(cost.exchange_s(rates, rec["grains"]) * rec["exchanges"] / rec["coupling_s"] - 1
+                                                if rec["exchanges"] else None),
+                                calibration=rec["name"] in CALIBRATION)
     return out
 
 
@@ -116,43 +134,58 @@ def _cpu_model():
     return platform.processor() or "unknown cpu"
 
 
+def _measure(name, threads, out_dir):
+    t0 = time.time()
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    proc = subprocess.run([sys.executable, "-c", f"from bench.cost_model import run_one; run_one({name!r}, {out_dir!r})"],
+                          cwd=HERE.parent, env=env, capture_output=True, text=True)
+    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("COST_RECORD ")]
+    if proc.returncode or not line:
+        sys.exit(f"{name}: failed\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
+    rec = json.loads(line[0][len("COST_RECORD "):])
+    rec["process_wall_s"] = time.time() - t0
+    return rec
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--threads", nargs="*", type=int, default=[1, 2], choices=sorted(RUNS_BY_THREADS))
     ap.add_argument("--only", nargs="*", default=None, help="run these (again); default: those not yet run")
     ap.add_argument("--fit", action="store_true", help="only fit and check the runs already recorded")
     ap.add_argument("--out-dir", default=os.path.join(tempfile.gettempdir(), "debrisflow_cost_runs"))
     a = ap.parse_args()
-    done = json.loads(RESULTS.read_text()) if RESULTS.exists() else {"runs": {}}
+    done = json.loads(RESULTS.read_text()) if RESULTS.exists() else {"threads": {}}
     os.makedirs(a.out_dir, exist_ok=True)
-    todo = [] if a.fit else (a.only if a.only else [n for n in RUNS if n not in done["runs"]])
-    for name in todo:
-        t0 = time.time()
-        env = dict(os.environ, OMP_NUM_THREADS="1")
-        proc = subprocess.run([sys.executable, "-c", f"from bench.cost_model import run_one; run_one({name!r}, {a.out_dir!r})"],
-                              cwd=HERE.parent, env=env, capture_output=True, text=True)
-        line = [ln for ln in proc.stdout.splitlines() if ln.startswith("COST_RECORD ")]
-        if proc.returncode or not line:
-            sys.exit(f"{name}: failed\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
-        rec = json.loads(line[0][len("COST_RECORD "):])
-        rec["process_wall_s"] = time.time() - t0
-        done["runs"][name] = rec
-        RESULTS.write_text(json.dumps(done, indent=2))
-        print(f"{name}: {rec['steps']} steps in {rec['wall_s']:.0f} s", flush=True)
-    records = list(done["runs"].values())
-    if not all(n in done["runs"] for n in CALIBRATION):
-        return
-    rates = fit(records)
     overhead = json.loads((HERE / "dem_overhead_results.json").read_text())
-    bare = float(np.median(overhead["threads_1"]["bare_particle_steps_per_s"])) / 1e6
-    machine = f"{_cpu_model()}, {os.cpu_count()} cpus"
-    (HERE.parent / "sim" / "cost_rates.json").write_text(json.dumps(
-        {"machine": machine, "date": time.strftime("%Y-%m-%d"), "bare_M_particle_steps_s": bare,
-         "threads": {"1": rates}}, indent=2) + "\n")
-    done.update(rates_threads_1=rates, check=check(records, rates), date=time.strftime("%Y-%m-%d"))
-    RESULTS.write_text(json.dumps(done, indent=2))
-    for name, c in done["check"].items():
-        print(f"{name:22s} measured {c['measured_wall_s']:8.0f} s predicted {c['predicted_wall_s']:8.0f} s "
-              f"({100 * c['error']:+.1f} %){' (calibration)' if c['calibration'] else ''}")
+    rates_file = {"machine": f"{_cpu_model()}, {os.cpu_count()} cpus", "date": time.strftime("%Y-%m-%d"),
+                  "bare_M_particle_steps_s": float(np.median(overhead["threads_1"]["bare_particle_steps_per_s"])) / 1e6,
+                  "threads": {}}
+    for threads in a.threads:
+        mine = done["threads"].setdefault(str(threads), {"runs": {}})
+        names = RUNS_BY_THREADS[threads]
+        todo = [] if a.fit else [n for n in (a.only if a.only else [n for n in names if n not in mine["runs"]])
+                                 if n in names]
+        for name in todo:
+            mine["runs"][name] = _measure(name, threads, a.out_dir)
+            RESULTS.write_text(json.dumps(done, indent=2))
+            rec = mine["runs"][name]
+            print(f"{threads} thread(s) {name}: {rec['steps']} steps in {rec['wall_s']:.0f} s", flush=True)
+        if not all(n in mine["runs"] for n in CALIBRATION):
+            continue
+        records = list(mine["runs"].values())
+        mine.update(rates=fit(records), check=check(records, fit(records)), date=time.strftime("%Y-%m-%d"))
+        rates_file["threads"][str(threads)] = mine["rates"]
+        RESULTS.write_text(json.dumps(done, indent=2))
+        for name, c in mine["check"].items():
+            parts = f"DEM {100 * c['dem_error']:+.1f} %, interactions {100 * c['interactions_error']:+.1f} %"
+            if c["exchange_error"] is not None:
+                parts += f", exchanges {100 * c['exchange_error']:+.1f} %"
+            print(f"{threads} thread(s) {name:22s} measured {c['measured_wall_s']:8.0f} s predicted "
+                  f"{c['predicted_wall_s']:8.0f} s ({100 * c['error']:+.1f} %; {parts})"
+                  f"{' (calibration)' if c['calibration'] else ''}")
+    old = json.loads(RATES_PATH.read_text()) if RATES_PATH.exists() else {"threads": {}}
+    rates_file["threads"] = {**old["threads"], **rates_file["threads"]}
+    RATES_PATH.write_text(json.dumps(rates_file, indent=2) + "\n")
 
 
 if __name__ == "__main__":

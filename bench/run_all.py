@@ -3,6 +3,9 @@
     make bench        (or /usr/bin/python3 -m bench.run_all [--skip NAME ...])
 
 - dem_overhead: the dry pipeline against bare YADE, interleaved repeats, 1 and 2 threads;
+- engine_parts: the breakage check's and each reporter's time, part by part (dry quick scene);
+- cost_model: sim.cost's rates fitted on whole runs of small presets, checked on larger ones;
+- quiet_bed: a settled bed's pore pressure and alpha under still water, every porosity method;
 - paper_profile: where a paper-scale coupled run's time goes, flow and impact, against bare YADE;
 - step_bounds: which contact or the net bounds the step at the paper's scale;
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
@@ -29,6 +32,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+from bench.cost_model import RUNS as COST_RUNS
 
 BENCH = pathlib.Path(__file__).parent
 REPO = BENCH.parent
@@ -64,6 +69,10 @@ def demo():
 
 PARTS = {
     "dem_overhead": lambda: (_module("dem_overhead"), json.loads((BENCH / "dem_overhead_results.json").read_text()))[1],
+    "engine_parts": lambda: (_module("engine_parts"), json.loads((BENCH / "engine_parts_results.json").read_text()))[1],
+    "cost_model": lambda: (_module("cost_model", "--only", *COST_RUNS),
+                           json.loads((BENCH / "cost_model_results.json").read_text()))[1],
+    "quiet_bed": lambda: (_module("quiet_bed"), json.loads((BENCH / "quiet_bed_results.json").read_text()))[1],
     "paper_profile": lambda: (_module("paper_profile"), json.loads((BENCH / "paper_profile_results.json").read_text()))[1],
     "step_bounds": lambda: (_module("step_bounds"), json.loads((BENCH / "step_bounds_results.json").read_text()))[1],
     "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),

@@ -35,8 +35,9 @@ class BodyTable:
             O.bodies.erase(int(i))
         self.ids = np.setdiff1d(self.ids, np.asarray(ids, dtype=np.int64), assume_unique=True)
 
-    def _read_all(self):
-        """(positions, displacements from the reference positions), (len(self.ids), 3) each."""
+    def read_all(self):
+        """(positions, displacements from the reference positions), (len(self.ids), 3) each:
+        one bulk read that ``positions`` and ``velocities`` can share."""
         from yade import utils
         axes = [utils.coordsAndDisplacements(axis) for axis in range(3)]
         xyz = np.column_stack([np.asarray(a[0]) for a in axes])
@@ -47,7 +48,7 @@ class BodyTable:
 
     def all_positions(self):
         """(len(self.ids), 3) positions of every existing body, in id order."""
-        return self._read_all()[0]
+        return self.read_all()[0]
 
     def positions(self, ids, all_positions=None):
         """(len(ids), 3) positions of the given existing bodies, picked from ``all_positions``
@@ -55,16 +56,21 @@ class BodyTable:
         xyz = self.all_positions() if all_positions is None else all_positions
         return xyz[np.searchsorted(self.ids, ids)]
 
-    def velocities(self, ids):
-        """(len(ids), 3) velocities: in bulk when ``velocities_in_bulk()``, else one Python
-        pass, indexing each Vector3 (tuple() of it is 3x slower)."""
-        return self.positions_and_velocities(ids)[1] if self.velocities_in_bulk() else self._velocities_one_by_one(ids)
+    def velocities(self, ids, all_read=None):
+        """(len(ids), 3) velocities: in bulk when ``velocities_in_bulk()`` (from ``all_read``, a
+        ``read_all()`` of this step, if one was made), else one Python pass, indexing each
+        Vector3 (tuple() of it is 3x slower)."""
+        from yade import O
+        if not self.velocities_in_bulk():
+            return self._velocities_one_by_one(ids)
+        disp = (self.read_all() if all_read is None else all_read)[1]
+        return disp[np.searchsorted(self.ids, ids)] / O.dt
 
     def positions_and_velocities(self, ids):
         """(positions, velocities) of the given existing bodies, (len(ids), 3) each, from one
         bulk read when ``velocities_in_bulk()``."""
         from yade import O
-        xyz, disp = self._read_all()
+        xyz, disp = self.read_all()
         rows = np.searchsorted(self.ids, ids)
         vel = disp[rows] / O.dt if self.velocities_in_bulk() else self._velocities_one_by_one(ids)
         return xyz[rows], vel

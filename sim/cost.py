@@ -1,13 +1,14 @@
 """What a run will cost in wall time, from rates measured on a machine (bench/cost_model.py
 writes them to ``sim/cost_rates.json``):
 
-    wall = steps (c_body B + c_interaction I) + exchanges (c_exchange_grain G + c_exchange_cell C)
+    wall = steps (c_body B + c_interaction I) + exchanges (c_exchange + c_exchange_grain G)
+           + exchanges max(0, c_solver + c_solver_cell C - the DEM's time between exchanges)
 
 B bodies (grains and nodes), I interactions the collider keeps (bonds, contacts and pairs near
 contact), G grains and C cells per exchange; the solver runs beside the DEM between exchanges
-and adds only where its step (c_solver_cell C) outlasts the DEM's interval. I is estimated from
-the scene: the bonds plus ``interactions_per_grain`` G, the mean over the calibration runs.
-Rates per thread count; a run is predicted with the rates of its OpenMP threads."""
+and adds only where its step outlasts the DEM's interval. I is estimated from the scene: the
+bonds plus ``interactions_per_grain`` G, the mean over the calibration runs. Rates per thread
+count; a run is predicted with the rates of its OpenMP threads."""
 import json
 import math
 import os
@@ -33,15 +34,28 @@ def estimated_interactions(grains, bonds, rates):
     return bonds + rates["interactions_per_grain"] * grains
 
 
+def dem_step_s(rates, *, bodies, interactions):
+    """The DEM's wall time per step with B bodies and I interactions."""
+    return rates["body_step_s"] * bodies + rates["interaction_step_s"] * interactions
+
+
+def exchange_s(rates, grains):
+    """The DEM side of one exchange: gather, porosity and drag, forces set back."""
+    return rates["exchange_s"] + rates["exchange_grain_s"] * grains
+
+
+def solver_s(rates, cells):
+    """The solver's step between two exchanges."""
+    return rates["solver_s"] + rates["solver_cell_s"] * cells
+
+
 def predicted_wall_s(rates, *, steps, bodies, grains, bonds, exchanges=0, cells=0):
     """The run's stepping wall time in s (build, packing and settling not included)."""
-    r = rates
-    per_step = r["body_step_s"] * bodies + r["interaction_step_s"] * estimated_interactions(grains, bonds, r)
+    per_step = dem_step_s(rates, bodies=bodies, interactions=estimated_interactions(grains, bonds, rates))
     wall = steps * per_step
     if exchanges:
-        wall += exchanges * (r["exchange_grain_s"] * grains + r["exchange_cell_s"] * cells)
         dem_per_interval = per_step * steps / exchanges
-        wall += exchanges * max(0.0, r["solver_cell_s"] * cells - dem_per_interval)
+        wall += exchanges * (exchange_s(rates, grains) + max(0.0, solver_s(rates, cells) - dem_per_interval))
     return wall
 
 

@@ -98,12 +98,17 @@ class State:
         from yade import utils
         return utils.kineticEnergy()
 
-    def _all_positions(self):
-        """Every body's position, read in bulk once per report (None without a body table)."""
-        if "_all_positions" not in self._cache:
+    def _all_read(self):
+        """Every body's position and displacement, read in bulk once per report (None without
+        a body table)."""
+        if "_all_read" not in self._cache:
             debris = self._built.debris
-            self._cache["_all_positions"] = debris.table.all_positions() if debris is not None else None
-        return self._cache["_all_positions"]
+            self._cache["_all_read"] = debris.table.read_all() if debris is not None else None
+        return self._cache["_all_read"]
+
+    def _all_positions(self):
+        read = self._all_read()
+        return None if read is None else read[0]
 
     def _read_node_positions_m(self):
         from yade import O
@@ -125,7 +130,7 @@ class State:
         return self._built.debris.positions(self._all_positions())
 
     def _read_debris_velocities(self):
-        return self._built.debris.velocities()
+        return self._built.debris.velocities(self._all_read())
 
     def _read_debris_forces_on_nodes_N(self):
         """(N, 3) force that debris grains put on each barrier node through contacts. Only

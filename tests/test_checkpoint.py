@@ -38,7 +38,7 @@ def test_resumed_run_continues_the_series_without_gap_or_duplicate(tmp_path):
             t_a, t_b = a["series"][group]["time_s"][:, 0], b["series"][group]["time_s"][:, 0]
             np.testing.assert_array_equal(t_b, t_a, err_msg=group)
             for name in a["series"][group]:
-                if not name.startswith("wall_"):
+                if not name.startswith(("wall_", "cpu_")):     # the clocks differ
                     np.testing.assert_array_equal(b["series"][group][name][()], a["series"][group][name][()],
                                                   err_msg=f"{group}/{name}")
         assert sorted(a["snapshots"]) == sorted(b["snapshots"])

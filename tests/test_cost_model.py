@@ -4,7 +4,7 @@ import pytest
 from sim import cost
 
 RATES = dict(body_step_s=2e-7, interaction_step_s=1e-7, interactions_per_grain=3.0,
-             exchange_grain_s=1e-6, exchange_cell_s=0.0, solver_cell_s=5e-6)
+             exchange_s=2e-3, exchange_grain_s=1e-6, solver_s=1e-3, solver_cell_s=5e-6)
 
 
 def test_a_dry_run_costs_its_steps_times_bodies_and_interactions():
@@ -16,10 +16,11 @@ def test_a_dry_run_costs_its_steps_times_bodies_and_interactions():
 def test_a_coupled_run_adds_its_exchanges_and_the_solver_only_where_it_outlasts_the_dem():
     kw = dict(steps=10_000, bodies=1_200, grains=1_000, bonds=400, exchanges=100)
     dem_step = 1_200 * 2e-7 + 3_400 * 1e-7                       # 5.8e-4 s
-    hidden = cost.predicted_wall_s(RATES, cells=1_000, **kw)     # solver 5 ms < 100 steps x 0.58 ms
-    assert hidden == pytest.approx(10_000 * dem_step + 100 * 1_000 * 1e-6)
-    slow = cost.predicted_wall_s(RATES, cells=20_000, **kw)      # solver 100 ms > 58 ms of DEM
-    assert slow == pytest.approx(10_000 * dem_step + 100 * 1_000 * 1e-6 + 100 * (0.1 - 100 * dem_step))
+    exchange = 2e-3 + 1_000 * 1e-6                               # 3 ms
+    hidden = cost.predicted_wall_s(RATES, cells=1_000, **kw)     # solver 6 ms < 100 steps x 0.58 ms
+    assert hidden == pytest.approx(10_000 * dem_step + 100 * exchange)
+    slow = cost.predicted_wall_s(RATES, cells=20_000, **kw)      # solver 101 ms > 58 ms of DEM
+    assert slow == pytest.approx(10_000 * dem_step + 100 * exchange + 100 * (0.101 - 100 * dem_step))
 
 
 def test_describe_names_the_rates_or_says_none_were_measured(monkeypatch):

@@ -88,9 +88,9 @@ CHECKPOINT_S = 0.1
 
 
 def assert_same_run(a, b, n=None):
-    """Series equal to the bit (the first ``n`` reports, or all); wall-clock series excepted."""
+    """Series equal to the bit (the first ``n`` reports, or all); the clocks' series excepted."""
     for name, values in a.items():
-        if "/" in name and not name.split("/")[1].startswith("wall_"):
+        if "/" in name and not name.split("/")[1].startswith(("wall_", "cpu_")):
             np.testing.assert_array_equal(values[:n], b[name][:n], err_msg=name)
 
 

@@ -42,9 +42,11 @@ class DebrisAccounting:
         idx = np.flatnonzero(self.alive)
         return idx, self.table.positions(self.ids[idx], all_positions)
 
-    def velocities(self):
+    def velocities(self, all_read=None):
+        """(indices of the grains still in the scene, their velocities); ``all_read``: a
+        ``BodyTable.read_all()`` of this step, if one was made."""
         idx = np.flatnonzero(self.alive)
-        return idx, self.table.velocities(self.ids[idx])
+        return idx, self.table.velocities(self.ids[idx], all_read)
 
     def outside(self, pos):
         """(beyond F3, above F4 and not beyond F3) masks of positions ``pos``."""
