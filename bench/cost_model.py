@@ -7,14 +7,14 @@ on whole runs of larger ones, each alone on the machine, with 1 and with 2 OpenM
 Each run is a fresh process (``run_one``) that builds the 35 deg, phi 0.4983, Barrier I scene
 and runs it whole; its record keeps what the fit needs from its HDF5 ``series/cost`` (wall time,
 steps, bodies, interactions at every report) and ``series/fluid`` (the coupling's gather,
-exchange, waiting and solver times), so that ``--fit`` needs no run file. Rates, by
-non-negative least squares over the CALIBRATION runs: the DEM's wall time per step (the run's,
-less the exchanges and the waits for the solver) against the step-weighted mean bodies and
-interactions, in relative error; the exchange's time against grains, the solver's against
-cells (each a fixed part and a rate); interactions per grain (beyond the bonds) as their mean.
-The check predicts every run from its scene alone (steps, bodies, grains, bonds, exchanges,
-cells) and compares with its measured stepping wall time. Runs already in the results file are
-not rerun unless named with --only."""
+exchange, waiting and solver times), so that ``--fit`` needs no run file. Rates, from the
+CALIBRATION runs: the DEM's wall time per interaction and step (the run's, less the exchanges
+and the waits for the solver, over its step-weighted mean interactions) and the interactions
+per grain (beyond the bonds), the exchange's time and the solver's step, each at the runs'
+sizes (interactions, grains, cells).
+The check predicts every run from its scene alone (steps, grains, bonds, exchanges, cells) and
+compares with its measured stepping wall time, whole and by part. Runs already in the results
+file are not rerun unless named with --only."""
 import argparse
 import json
 import os
@@ -39,10 +39,9 @@ RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "design_mixture_1.5s": ("design", "mixture", 1.5),
     "design_mixture_7.5s": ("design", "mixture", 7.5),
 }
-CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "quick_dry")
-# the paper-scale check: 1.5 s on 1 thread (15 min), the whole 7.5 s on 2 (the issue's goal)
-RUNS_BY_THREADS = {1: [n for n in RUNS if n != "design_mixture_7.5s"],
-                   2: [n for n in RUNS if n != "design_mixture_1.5s"]}
+CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture", "design_mixture_1.5s")
+# checked on the others: quick whole, and at the paper's scale the whole 7.5 s on 2 threads
+RUNS_BY_THREADS = {1: [n for n in RUNS if n != "design_mixture_7.5s"], 2: list(RUNS)}
 
 
 def run_one(name, out_dir):
@@ -86,27 +85,27 @@ def _aggregates(h5_path):
                 dem_wall_s=float(c["wall_s"][-1] - c["wall_s"][0]) - coupling - fl["fluid_wait_s"])
 
 
-def _nnls(a, y, relative=True):
-    """Non-negative least squares of a x = y, in relative error if ``relative``."""
-    from scipy.optimize import nnls
-    a, y = np.asarray(a, float), np.asarray(y, float)
-    w = 1 / y if relative else np.ones_like(y)
-    return nnls(a * w[:, None], y * w)[0]
+def _table(points):
+    """[[x, y], ...] ascending in x, the points of one size (x within 10 %) averaged."""
+    out = []
+    for x, y in sorted(points):
+        if out and x < 1.1 * out[-1][0]:
+            n = out[-1][2]
+            out[-1] = [(out[-1][0] * n + x) / (n + 1), (out[-1][1] * n + y) / (n + 1), n + 1]
+        else:
+            out.append([x, y, 1])
+    return [[float(x), float(y)] for x, y, _ in out]
 
 
 def fit(records):
     """The rates from the CALIBRATION runs' records."""
     cal = [r for r in records if r["name"] in CALIBRATION]
-    c_body, c_inter = _nnls([[r["mean_bodies"], r["mean_interactions"]] for r in cal],
-                            [r["dem_wall_s"] / r["reported_steps"] for r in cal])
+    dem = _table((r["mean_interactions"], r["dem_wall_s"] / r["reported_steps"] / r["mean_interactions"]) for r in cal)
     coupled = [r for r in cal if r["exchanges"]]
-    ex0, ex_grain = _nnls([[1.0, r["grains"]] for r in coupled], [r["coupling_s"] / r["exchanges"] for r in coupled])
-    sol0, sol_cell = _nnls([[1.0, r["cells"]] for r in coupled], [r["solver_s"] / r["exchanges"] for r in coupled])
-    per_grain = [(r["mean_interactions"] - r["bonds"]) / r["grains"] for r in cal]
-    return dict(body_step_s=float(c_body), interaction_step_s=float(c_inter),
-                interactions_per_grain=float(np.mean(per_grain)),
-                exchange_s=float(ex0), exchange_grain_s=float(ex_grain),
-                solver_s=float(sol0), solver_cell_s=float(sol_cell))
+    per_grain = _table((r["grains"], (r["mean_interactions"] - r["bonds"]) / r["grains"]) for r in cal)
+    return dict(dem_interaction_step_s=dem, interactions_per_grain=per_grain,
+                exchange_s=_table((r["grains"], r["coupling_s"] / r["exchanges"]) for r in coupled),
+                solver_step_s=_table((r["cells"], r["solver_s"] / r["exchanges"]) for r in coupled))
 
 
 def check(records, rates):
@@ -114,10 +113,10 @@ def check(records, rates):
     from sim import cost
     out = {}
     for rec in records:
-        pred = cost.predicted_wall_s(rates, steps=rec["steps"], bodies=rec["grains"] + rec["nodes"], grains=rec["grains"],
-                                     bonds=rec["bonds"], exchanges=rec["exchanges"], cells=rec["cells"])
+        pred = cost.predicted_wall_s(rates, steps=rec["steps"], grains=rec["grains"], bonds=rec["bonds"],
+                                     exchanges=rec["exchanges"], cells=rec["cells"])
         inter = cost.estimated_interactions(rec["grains"], rec["bonds"], rates)
-        dem = rec["reported_steps"] * cost.dem_step_s(rates, bodies=rec["grains"] + rec["nodes"], interactions=inter)
+        dem = rec["reported_steps"] * cost.dem_step_s(rates, inter)
         out[rec["name"]] = dict(measured_wall_s=rec["wall_s"], predicted_wall_s=pred, error=pred / rec["wall_s"] - 1,
                                 dem_error=dem / rec["dem_wall_s"] - 1,
                                 interactions_error=inter / rec["mean_interactions"] - 1,
@@ -134,8 +133,14 @@ def _cpu_model():
     return platform.processor() or "unknown cpu"
 
 
+def _stolen_s():
+    """CPU time the hypervisor gave to other guests, summed over this machine's CPUs (/proc/stat)."""
+    fields = pathlib.Path("/proc/stat").read_text().split("\n", 1)[0].split()
+    return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+
+
 def _measure(name, threads, out_dir):
-    t0 = time.time()
+    t0, stolen0 = time.time(), _stolen_s()
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     proc = subprocess.run([sys.executable, "-c", f"from bench.cost_model import run_one; run_one({name!r}, {out_dir!r})"],
                           cwd=HERE.parent, env=env, capture_output=True, text=True)
@@ -144,6 +149,7 @@ def _measure(name, threads, out_dir):
         sys.exit(f"{name}: failed\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
     rec = json.loads(line[0][len("COST_RECORD "):])
     rec["process_wall_s"] = time.time() - t0
+    rec["stolen_cpu_s"] = _stolen_s() - stolen0     # other guests' share of this host during the run
     return rec
 
 

@@ -138,7 +138,7 @@ def describe(built):
     nodes = len(built.placed.body_ids)
     bonds = len(built.placed.bond_body_ids)
     coupled = built.coupling is not None
-    cost = describe_cost(steps, grains + nodes, grains, bonds,
+    cost = describe_cost(steps, grains, bonds,
                          exchanges=steps // built.coupling_interval_steps if coupled else 0,
                          cells=built.coupling.mesh.n_cells if coupled else 0)
     return (f"{grains} grains, {nodes} barrier nodes, {bonds} bonds; "

@@ -1,33 +1,45 @@
 """Tier 1: sim.cost's wall-time model against the sum written out by hand."""
+import math
+
 import pytest
 
 from sim import cost
 
-RATES = dict(body_step_s=2e-7, interaction_step_s=1e-7, interactions_per_grain=3.0,
-             exchange_s=2e-3, exchange_grain_s=1e-6, solver_s=1e-3, solver_cell_s=5e-6)
+# each measured at two sizes: the DEM's time per interaction-step at 1,000 and 10,000
+# interactions, 3 interactions per grain, an exchange 3 ms with 1,000 grains and 4 ms with
+# 2,000, a solver step 6 ms on 1,000 cells and 501 ms on 100,000
+RATES = dict(dem_interaction_step_s=[[1_000, 1e-7], [10_000, 4e-7]], interactions_per_grain=[[10, 3.0], [1e5, 3.0]],
+             exchange_s=[[1_000, 3e-3], [2_000, 4e-3]], solver_step_s=[[1_000, 6e-3], [100_000, 0.501]])
 
 
-def test_a_dry_run_costs_its_steps_times_bodies_and_interactions():
-    # 1,000 grains + 200 nodes, 400 bonds: I = 400 + 3 x 1,000 = 3,400
-    wall = cost.predicted_wall_s(RATES, steps=10_000, bodies=1_200, grains=1_000, bonds=400)
-    assert wall == pytest.approx(10_000 * (1_200 * 2e-7 + 3_400 * 1e-7))
+def test_a_dry_run_costs_its_steps_times_its_interactions_at_the_rate_of_its_size():
+    # 1,000 grains, 400 bonds: I = 400 + 3 x 1,000 = 3,400, at log-log interpolated
+    # 1e-7 x 4^(log(3.4) / log(10)) per interaction-step
+    wall = cost.predicted_wall_s(RATES, steps=10_000, grains=1_000, bonds=400)
+    assert wall == pytest.approx(10_000 * 3_400 * 1e-7 * 4 ** math.log10(3.4))
+
+
+def test_sizes_beyond_the_measured_ones_keep_the_nearest_rate():
+    assert cost.dem_step_s(RATES, 100) == pytest.approx(100 * 1e-7)
+    assert cost.dem_step_s(RATES, 50_000) == pytest.approx(50_000 * 4e-7)
+    assert cost.exchange_s(RATES, 1_414) == pytest.approx(3e-3 * (4 / 3) ** 0.5, rel=1e-3)   # log-log midpoint
 
 
 def test_a_coupled_run_adds_its_exchanges_and_the_solver_only_where_it_outlasts_the_dem():
-    kw = dict(steps=10_000, bodies=1_200, grains=1_000, bonds=400, exchanges=100)
-    dem_step = 1_200 * 2e-7 + 3_400 * 1e-7                       # 5.8e-4 s
-    exchange = 2e-3 + 1_000 * 1e-6                               # 3 ms
-    hidden = cost.predicted_wall_s(RATES, cells=1_000, **kw)     # solver 6 ms < 100 steps x 0.58 ms
+    kw = dict(steps=10_000, grains=2_000, bonds=4_000, exchanges=100)
+    dem_step = 10_000 * 4e-7                                     # I = 4,000 + 6,000: 4 ms
+    exchange = 4e-3
+    hidden = cost.predicted_wall_s(RATES, cells=1_000, **kw)     # solver 6 ms < 100 steps x 4 ms
     assert hidden == pytest.approx(10_000 * dem_step + 100 * exchange)
-    slow = cost.predicted_wall_s(RATES, cells=20_000, **kw)      # solver 101 ms > 58 ms of DEM
-    assert slow == pytest.approx(10_000 * dem_step + 100 * exchange + 100 * (0.101 - 100 * dem_step))
+    slow = cost.predicted_wall_s(RATES, cells=100_000, **kw)     # solver 501 ms > 400 ms of DEM
+    assert slow == pytest.approx(10_000 * dem_step + 100 * exchange + 100 * (0.501 - 100 * dem_step))
 
 
 def test_describe_names_the_rates_or_says_none_were_measured(monkeypatch):
     monkeypatch.setattr(cost, "load_rates", lambda path=None: None)
-    assert "no cost estimate" in cost.describe_cost(10, 10, 10, 0, n_threads=1)
+    assert "no cost estimate" in cost.describe_cost(10, 10, 0, n_threads=1)
     measured = {"machine": "a cpu", "date": "2026-12-21", "bare_M_particle_steps_s": 2.5, "threads": {"1": RATES}}
     monkeypatch.setattr(cost, "load_rates", lambda path=None: measured)
-    text = cost.describe_cost(100_000, 1_200, 1_000, 400, n_threads=1)
+    text = cost.describe_cost(100_000, 100, 100, n_threads=1)     # I = 400: 4 s
     assert "expected about 1 min on 1 thread(s)" in text and "a cpu" in text and "2.5 M" in text
-    assert "no rates measured for 2" in cost.describe_cost(100_000, 1_200, 1_000, 400, n_threads=2)
+    assert "no rates measured for 2" in cost.describe_cost(100_000, 100, 100, n_threads=2)
