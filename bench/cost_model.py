@@ -179,7 +179,8 @@ def main():
         if not all(n in mine["runs"] for n in CALIBRATION):
             continue
         records = list(mine["runs"].values())
-        mine.update(rates=fit(records), check=check(records, fit(records)), date=time.strftime("%Y-%m-%d"))
+        rates = fit(records)
+        mine.update(rates=rates, check=check(records, rates), date=time.strftime("%Y-%m-%d"))
         rates_file["threads"][str(threads)] = mine["rates"]
         RESULTS.write_text(json.dumps(done, indent=2))
         for name, c in mine["check"].items():
