@@ -31,7 +31,9 @@ class Barrier:
     ``settle_unbalanced_ratio`` > 0: before the run the net alone settles under gravity to that
     unbalanced-force ratio (``sim.build.settle_barrier``, at most ``settle_max_steps``
     relaxation steps) and the run starts at t = 0 from the net at rest; 0: the net starts
-    unstressed at its installed geometry."""
+    unstressed at its installed geometry. ``node_inertia_scale`` multiplies the nodes'
+    rotational inertia (a numerical choice: their spin against the bonds' bending and shear is
+    the net's fastest mode; the wire's mass, weight and momentum are kept)."""
     barrier_type: str = "I"
     net_params: tuple = ()
     single_wire: BondProperties = BondProperties()
@@ -45,6 +47,7 @@ class Barrier:
     wire_diameter_m: float = 0.0
     settle_unbalanced_ratio: float = 0.0
     settle_max_steps: int = 200_000
+    node_inertia_scale: float = 1.0
 
     def __post_init__(self):
         check_choice("barrier_type", self.barrier_type, BARRIER_TYPES.names())
@@ -59,6 +62,7 @@ class Barrier:
         check_range("barrier.settle_unbalanced_ratio", self.settle_unbalanced_ratio, 0.0, 1.0,
                     hi_open=True)
         check_int("barrier.settle_max_steps", self.settle_max_steps, lo=1)
+        check_range("barrier.node_inertia_scale", self.node_inertia_scale, 1.0, None)
 
     @property
     def props_by_component(self):

@@ -38,10 +38,12 @@ RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "study_mixture": ("study", "mixture", None),
     "design_mixture_1.5s": ("design", "mixture", 1.5),
     "design_mixture_7.5s": ("design", "mixture", 7.5),
+    "paper_fast_mixture": ("paper_fast", "mixture", None),
 }
 CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture", "design_mixture_1.5s")
-# checked on the others: quick whole, and at the paper's scale the whole 7.5 s on 2 threads
-RUNS_BY_THREADS = {1: [n for n in RUNS if n != "design_mixture_7.5s"], 2: list(RUNS)}
+# checked on the others: quick whole, and at the paper's scale the whole 7.5 s runs on 2 threads
+PAPER_SCALE_WHOLE = ("design_mixture_7.5s", "paper_fast_mixture")
+RUNS_BY_THREADS = {1: [n for n in RUNS if n not in PAPER_SCALE_WHOLE], 2: list(RUNS)}
 
 
 def run_one(name, out_dir):

@@ -80,6 +80,11 @@ def _barrier(scene, built):
                         b.node.friction_coefficient, law=b.bond_law,
                         wire_strain_stress=b.wire_strain_stress, wire_diameter_m=b.wire_diameter_m)
     built.placed = place_net(net, b.props_by_component, mat, law=b.bond_law)
+    if b.node_inertia_scale != 1.0:
+        from yade import O
+        for i in built.placed.body_ids:
+            st = O.bodies[int(i)].state
+            st.inertia = st.inertia * b.node_inertia_scale
     built.bond_reader = BondReader(built.placed)
     if b.bond_law == "parallel_bond" and built.placed.breakable:
         built.breakage = BondBreakage(built.placed, built.bond_reader,

@@ -30,6 +30,11 @@ scene: studies/accuracy_cost, the README's "Accuracy and cost")
 - ``design``: the paper's geometry (Table 1) at the ``study`` fidelity for 4.5 s (the
   study preset's 3 s in Froude time at twice the length is 4.24 s, rounded up): full-scale
   barrier design runs.
+- ``paper_fast``: the ``paper`` case (Table 1, mixture, 7.5 s) at twice ``design``'s step and
+  more: grain and wall moduli x 0.01 (their Hertz bound x 2.5) and the nodes' rotational
+  inertia x 8 (the net's bound, set by the nodes' spin, x 2.4; the net's mass is kept). Its
+  error against the quick numerics, measured against the packing-to-packing scatter on the
+  accuracy-cost scene: studies/accuracy_cost/reference_fast.
 - ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
   for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
   that its finest settings run here within the hour.
@@ -58,7 +63,7 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
                 initial_speed_m_s=0.0, force_coupling_interval=False,
-                settle_unbalanced_ratio=1e-4)
+                settle_unbalanced_ratio=1e-4, node_inertia_scale=Barrier.node_inertia_scale)
 PRESETS = {
     "paper": dict(fluid="mixture"),
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
@@ -69,6 +74,7 @@ PRESETS = {
                   barrier_height_m=0.74, end_time_s=3.0, snapshot_interval_s=0.25,
                   grain_young_scale=0.1),
     "design": dict(end_time_s=4.5, grain_young_scale=0.1),
+    "paper_fast": dict(fluid="mixture", grain_young_scale=0.01, node_inertia_scale=8.0),
     "reference": dict(channel_length_m=3.0, channel_width_m=0.4, channel_height_m=0.7,
                       block_length_m=0.4, block_height_m=0.35, barrier_x_m=2.0,
                       barrier_height_m=0.49, end_time_s=2.2, snapshot_interval_s=0.5),
@@ -103,7 +109,8 @@ def scene_from_params(p):
                       net_params=(("width_m", channel.width_m), ("height_m", p["barrier_height_m"]),
                                   ("x0_m", channel.barrier_x_m)),
                       breakage_max_interval_steps=p["breakage_interval_steps"],
-                      settle_unbalanced_ratio=p["settle_unbalanced_ratio"])
+                      settle_unbalanced_ratio=p["settle_unbalanced_ratio"],
+                      node_inertia_scale=p["node_inertia_scale"])
     check_choice("fluid", p["fluid"], ("dry", "mixture"))
     fluid = coupling = None
     if p["fluid"] == "mixture":

@@ -177,12 +177,16 @@ def chain_omega_max(n_bonds, length_m, k_n, k_s, k_b, k_t, mass_kg, inertia_kg_m
                        np.linalg.eigvalsh(k_twist[1:, 1:]).max() / inertia_kg_m2))
 
 
-@pytest.mark.parametrize("shear_to_normal,length_m", [(1.0, 0.02), (0.5, 0.05), (2.0, 0.012), (0.2, 0.2)])
-def test_bond_step_bound_covers_the_shear_rotation_coupling(shear_to_normal, length_m):
+@pytest.mark.parametrize("shear_to_normal,length_m,inertia_scale",
+                         [(1.0, 0.02, 1.0), (0.5, 0.05, 1.0), (2.0, 0.012, 1.0), (0.2, 0.2, 1.0),
+                          (1.0, 0.02, 8.0)])
+def test_bond_step_bound_covers_the_shear_rotation_coupling(shear_to_normal, length_m, inertia_scale):
     """The bonds' Gershgorin bound (``sim.timestep``) never exceeds the exact limit 2/omega_max
     of a chain whose shear couples translation and rotation, and YADE's bond law is that
     chain: undamped, a chain nudged at 0.97 of the exact limit stays bounded, at 1.03 it
-    grows (so the coupling the bound covers is the one the law has)."""
+    grows (so the coupling the bound covers is the one the law has). With the nodes'
+    rotational inertia scaled (``Barrier.node_inertia_scale``) the exact limit is the scaled
+    chain's: the scene's nodes carry the scaled inertia and the built step's bound follows."""
     from yade import O
     from base.materials import BondProperties
     from barrier_builders.parallel_bond import stiffnesses
@@ -191,7 +195,7 @@ def test_bond_step_bound_covers_the_shear_rotation_coupling(shear_to_normal, len
     props = BondProperties(shear_to_normal=shear_to_normal, sigma_c_Pa=np.inf, tau_c_Pa=np.inf)
     k = stiffnesses(props, radius)
     mass = 5300 * 4 / 3 * math.pi * radius**3
-    inertia = 0.4 * mass * radius**2
+    inertia = inertia_scale * 0.4 * mass * radius**2
     exact_dt = 2 / chain_omega_max(n_bonds, length_m, *k, mass, inertia)
     free = np.arange(n_bonds + 1) > 0
     bonds = [(i, i + 1) for i in range(n_bonds)]
@@ -200,13 +204,14 @@ def test_bond_step_bound_covers_the_shear_rotation_coupling(shear_to_normal, len
     assert bound_dt <= exact_dt
     for factor in (0.97, 1.03):
         scene = Scene(name="chain", gravity_m_s2=(0.0, 0.0, 0.0),
-                      barrier=Barrier(barrier_type="chain", single_wire=props,
+                      barrier=Barrier(barrier_type="chain", single_wire=props, node_inertia_scale=inertia_scale,
                                       net_params=(("node_count", n_bonds + 1), ("spacing_m", length_m))),
                       run=RunControl(end_time_s=1.0, dt_s=factor * exact_dt, force_dt=True,
                                      watchdog_interval_steps=0))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")          # the forced step above the bound
             built = build(scene)
+        assert built.dt_limit_s == pytest.approx(bound_dt, rel=1e-9)
         tip = O.bodies[int(built.placed.body_ids[-1])].state
         tip.vel, tip.angVel = (1e-6, 1e-6, 1e-6), (1e-4, 1e-4, 1e-4)
         kick_J = 0.5 * mass * tip.vel.squaredNorm() + 0.5 * inertia * tip.angVel.squaredNorm()
