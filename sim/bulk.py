@@ -40,11 +40,12 @@ class BodyTable:
         one bulk read that ``positions`` and ``velocities`` can share."""
         from yade import utils
         axes = [utils.coordsAndDisplacements(axis) for axis in range(3)]
-        xyz = np.column_stack([np.asarray(a[0]) for a in axes])
-        if len(xyz) != len(self.ids):
-            raise RuntimeError(f"BodyTable: {len(self.ids)} bodies known, YADE has {len(xyz)}; "
+        n = len(axes[0][0])
+        if n != len(self.ids):
+            raise RuntimeError(f"BodyTable: {len(self.ids)} bodies known, YADE has {n}; "
                                "a body was added or erased behind the table's back")
-        return xyz, np.column_stack([np.asarray(a[1]) for a in axes])
+        # fromiter with the count: faster than asarray on these lists
+        return tuple(np.column_stack([np.fromiter(a[k], float, n) for a in axes]) for k in (0, 1))
 
     def all_positions(self):
         """(len(self.ids), 3) positions of every existing body, in id order."""

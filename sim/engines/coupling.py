@@ -244,9 +244,9 @@ class FluidCoupling:
             self.client.send_step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
                                   ex.u_s_m_s, set_epsf=self.exchanges == 0, write=write)
             self._sent_eps_f = ex.eps_f     # the solver's eps_f where that step ends
-            set_force = O.forces.setPermF       # bound once; plain ints and floats, no conversions per body
-            for i, f in zip(ids.tolist(), (ex.drag_N + ex.buoyancy_N).tolist()):
-                set_force(i, Vector3(*f))
+            set_force = O.forces.setPermF       # bound once; a tuple converts faster than a Vector3 made in Python
+            for i, f in zip(ids.tolist(), map(tuple, (ex.drag_N + ex.buoyancy_N).tolist())):
+                set_force(i, f)
             for i in np.setdiff1d(self.last_ids, ids):   # removed grains keep no force
                 if bodies[int(i)] is not None:
                     O.forces.setPermF(int(i), Vector3(0, 0, 0))
