@@ -39,6 +39,16 @@ scene: studies/accuracy_cost, the README's "Accuracy and cost")
   for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
   that its finest settings run here within the hour.
 - ``test``: a 0.3 m block in a 2.4 m channel for 1 s, for CI.
+
+Net similarity (``net_similarity True`` on a preset with ``length_scale`` lambda < 1: quick and
+study 1/2, reference 1/3). With the grains, the wires and the mesh spacing kept, the debris
+load per unit area of net scales as lambda (rho g h, and rho v^2 with Froude's v^2 ~ g L) and
+the span as lambda, so a wire's tension scales as lambda^2 (T ~ p L at the same sag angle).
+The net's strain, deflection over span and bond utilisation are those of full scale when the
+bonds' stiffness and strength per area scale as lambda^2 too: the row's
+``bond_k_n_per_area_N_m3`` and ``bond_strength_Pa`` are then the full-scale values and the
+scene's bonds carry them x lambda^2 (double twists and cables follow, x 2 and x 4). Without
+it the reduced net is 1/lambda^2 times too stiff and strong for its load (4x at 1/2).
 """
 import dataclasses
 import math
@@ -47,7 +57,7 @@ from base.debris import Debris, DebrisSpec
 from base.geometry import Channel
 from base.materials import DEBRIS, WALL, BondProperties
 from base.scene import Barrier, Coupling, Outputs, RunControl, Scene, Walls
-from base.validate import check_choice, positive
+from base.validate import check_choice, check_range, positive
 
 DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_type="I",
                 barrier_height_m=1.48, channel_length_m=9.0, channel_width_m=1.2,
@@ -63,21 +73,23 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
                 initial_speed_m_s=0.0, force_coupling_interval=False,
-                settle_unbalanced_ratio=1e-4, node_inertia_scale=Barrier.node_inertia_scale)
+                settle_unbalanced_ratio=1e-4, node_inertia_scale=Barrier.node_inertia_scale,
+                length_scale=1.0, net_similarity=False)
 PRESETS = {
     "paper": dict(fluid="mixture"),
     "quick": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
                   block_length_m=0.6, block_height_m=0.525, barrier_x_m=3.0,
-                  barrier_height_m=0.74, end_time_s=5.3, snapshot_interval_s=0.25),
+                  barrier_height_m=0.74, end_time_s=5.3, snapshot_interval_s=0.25, length_scale=0.5),
     "study": dict(channel_length_m=4.5, channel_width_m=0.6, channel_height_m=1.0,
                   block_length_m=0.6, block_height_m=0.525, barrier_x_m=3.0,
                   barrier_height_m=0.74, end_time_s=3.0, snapshot_interval_s=0.25,
-                  grain_young_scale=0.1),
+                  grain_young_scale=0.1, length_scale=0.5),
     "design": dict(end_time_s=4.5, grain_young_scale=0.1),
     "paper_fast": dict(fluid="mixture", grain_young_scale=0.01, node_inertia_scale=8.0),
     "reference": dict(channel_length_m=3.0, channel_width_m=0.4, channel_height_m=0.7,
                       block_length_m=0.4, block_height_m=0.35, barrier_x_m=2.0,
-                      barrier_height_m=0.49, end_time_s=2.2, snapshot_interval_s=0.5),
+                      barrier_height_m=0.49, end_time_s=2.2, snapshot_interval_s=0.5,
+                      length_scale=1 / 3),
     "test": dict(channel_length_m=2.4, channel_width_m=0.32, channel_height_m=0.6,
                  block_length_m=0.3, block_height_m=0.3, barrier_x_m=1.2, barrier_height_m=0.3,
                  end_time_s=1.0, report_interval_s=0.005, snapshot_interval_s=0.25),
@@ -103,8 +115,11 @@ def scene_from_params(p):
     positive("grain_young_scale", p["grain_young_scale"])
     debris_material = dataclasses.replace(DEBRIS, young_Pa=DEBRIS.young_Pa * p["grain_young_scale"])
     wall_material = dataclasses.replace(WALL, young_Pa=WALL.young_Pa * p["grain_young_scale"])
-    wire = BondProperties(k_n_per_area_N_m3=p["bond_k_n_per_area_N_m3"],
-                          sigma_c_Pa=p["bond_strength_Pa"], tau_c_Pa=p["bond_strength_Pa"])
+    check_range("length_scale", p["length_scale"], 0.0, 1.0, lo_open=True)
+    net_factor = p["length_scale"] ** 2 if p["net_similarity"] else 1.0
+    wire = BondProperties(k_n_per_area_N_m3=p["bond_k_n_per_area_N_m3"] * net_factor,
+                          sigma_c_Pa=p["bond_strength_Pa"] * net_factor,
+                          tau_c_Pa=p["bond_strength_Pa"] * net_factor)
     barrier = Barrier(barrier_type=p["barrier_type"], single_wire=wire,
                       net_params=(("width_m", channel.width_m), ("height_m", p["barrier_height_m"]),
                                   ("x0_m", channel.barrier_x_m)),

@@ -10,6 +10,7 @@ import pytest
 
 pytest.importorskip("yade")
 
+from barrier_builders.barrier_types import barrier_net
 from barrier_builders.parallel_bond import section
 from base.materials import BondProperties
 from base.scene import Barrier, Outputs, PointLoad, RunControl, Scene
@@ -139,3 +140,48 @@ def test_hanging_net_reaction_equals_weight(tmp_path, shear_to_normal):
         assert f["series/anchors/reaction_N"].attrs["units"] == "N"
     assert abs(reaction[1] - weight) / weight < 1e-6
     assert np.hypot(reaction[0], reaction[2]) / weight < 1e-6
+
+
+def _pressed_net_deflection_over_span(span_m, node_force_N, k_n_per_area_N_m3):
+    """Largest out-of-plane deflection over the span of a square Barrier I net anchored on
+    all four edges with the same force along x on every free node (a uniform pressure)."""
+    from yade import O
+    net = (("width_m", span_m), ("height_m", span_m), ("x0_m", 0.0),
+           ("anchor_edges", ("bottom", "left", "right", "top")))
+    layout = barrier_net(Barrier(barrier_type="I", net_params=net))
+    points = tuple(tuple(p) for p, fixed in zip(layout.nodes, layout.anchored) if not fixed)
+    props = BondProperties(k_n_per_area_N_m3=k_n_per_area_N_m3, sigma_c_Pa=np.inf, tau_c_Pa=np.inf)
+    scene = Scene(name="pressed", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="I", net_params=net, single_wire=props),
+                  point_loads=(PointLoad(points_m=points, force_N=(node_force_N, 0.0, 0.0)),),
+                  run=relax_run(static_unbalanced_ratio=1e-5))
+    built = build(scene)
+    run(built, progress=False)
+    assert built.static_reached
+    x = np.array([O.bodies[int(i)].state.pos[0] for i in built.placed.body_ids])
+    return float(x.max()) / span_m
+
+
+def test_net_similarity_keeps_the_deflection_over_span(monkeypatch):
+    """The net similarity of ``sim.debris_impact`` (its docstring): at length scale 1/2 with the
+    mesh spacing kept (the paper's 1.2 m span against the quick presets' 0.6 m), a uniform
+    pressure halved (each node's force x 1/2) and the bonds' stiffness per area x 1/4 deflect
+    the net by nearly the fraction of its span that they do at full scale; the bonds' stiffness
+    kept, the half-size net deflects far less (a membrane's deflection over span goes as
+    (p L / k)^(1/3): 4^(-1/3) = 0.63 of it, less still with the edges' bending). Within 10 %:
+    the wires' bending, which does not scale so, and the mesh's edges, the same spacing cut at
+    half the span, keep the similar net a little stiffer."""
+    from sim import debris_impact
+    from sim.params import MAX_STEPS_ENV
+    monkeypatch.setenv(MAX_STEPS_ENV, "200000")
+    quick = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["quick"], "preset": "quick"}
+    assert quick["length_scale"] == quick["channel_width_m"] / debris_impact.DEFAULTS["channel_width_m"]
+    wire = debris_impact.scene_from_params({**quick, "net_similarity": True}).barrier.single_wire
+    factor = wire.k_n_per_area_N_m3 / quick["bond_k_n_per_area_N_m3"]      # the scene's own scaling
+    assert wire.sigma_c_Pa / quick["bond_strength_Pa"] == pytest.approx(factor)
+    full = _pressed_net_deflection_over_span(1.2, 2.0, K_N)
+    similar = _pressed_net_deflection_over_span(0.6, 1.0, K_N * factor)
+    kept = _pressed_net_deflection_over_span(0.6, 1.0, K_N)
+    assert 0.05 < full < 0.3                        # a membrane, not a plate
+    assert abs(similar / full - 1) < 0.10, (full, similar)
+    assert kept / full < 0.7, (full, kept)
