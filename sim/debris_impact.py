@@ -33,7 +33,7 @@ scene: studies/accuracy_cost, the README's "Accuracy and cost")
 - ``paper_fast``: the ``paper`` case (Table 1, mixture, 7.5 s) at twice ``design``'s step and
   more: grain and wall moduli x 0.01 (their Hertz bound x 2.5) and the nodes' rotational
   inertia x 8 (the net's bound, set by the nodes' spin, x 2.4; the net's mass is kept). Its
-  error against the quick numerics, measured against the packing-to-packing scatter on the
+  error against the quick numerics, measured against the run-to-run scatter of twins on the
   accuracy-cost scene: studies/accuracy_cost/reference_fast.
 - ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
   for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
