@@ -204,6 +204,9 @@ def load_run(path):
             rows = np.asarray(ds[()], dtype=float).reshape(-1, len(fields)) if fields else np.zeros((0, 0))
             run["break_log"] = {k: rows[:, i] for i, k in enumerate(fields)}
         run["final"] = {k: ds[()] for k, ds in f["final"].items()} if "final" in f else {}
+        snaps = sorted(f["snapshots"]) if "snapshots" in f else []
+        run["last_grains"] = ({k: f[f"snapshots/{snaps[-1]}/{k}"][()] for k in ("grain_positions_m", "grain_radii_m")}
+                              if snaps and "grain_positions_m" in f[f"snapshots/{snaps[-1]}"] else None)
         if "cables" in f:
             run["cables"] = {k: {n: g[n][()] for n in g} for k, g in f["cables"].items()}
     return run
@@ -219,6 +222,40 @@ def net_geometry(run):
                     z0_m=float(p0[:, 2].min()), width_m=float(np.ptp(p0[:, 2])))
     return dict(y0_m=0.0, height_m=float(net.get("height_m", np.nan)), z0_m=0.0,
                 width_m=float(net.get("width_m", np.nan)))
+
+
+def held_by_net(grain_positions_m, grain_radii_m, node_positions_m, node_initial_positions_m, line_x_m):
+    """Which grains past the barrier's installed line (x > ``line_x_m``) the deformed net holds:
+    some node within reach across the flow (in the y-z plane, within twice the net's median
+    spacing between neighbouring nodes as installed) lies downstream of the grain's upstream
+    side (x_node >= x - r). A grain that went over the top or through a torn net has no node
+    there; one in the net's bulge has the net behind it."""
+    p = np.asarray(grain_positions_m, float).reshape(-1, 3)
+    r = np.asarray(grain_radii_m, float).reshape(-1)
+    nodes = np.asarray(node_positions_m, float).reshape(-1, 3)
+    yz0 = np.asarray(node_initial_positions_m, float).reshape(-1, 3)[:, 1:]
+    gaps = np.linalg.norm(yz0[:, None, :] - yz0[None, :, :], axis=2)
+    np.fill_diagonal(gaps, np.inf)
+    reach = 2.0 * float(np.median(gaps.min(axis=1)))
+    held = np.zeros(len(p), bool)
+    for i in np.flatnonzero(p[:, 0] > line_x_m):
+        near = np.linalg.norm(nodes[:, 1:] - p[i, 1:], axis=1) <= reach
+        held[i] = bool(np.any(nodes[near, 0] >= p[i, 0] - r[i]))
+    return held
+
+
+def held_fraction(run, m):
+    """Grains upstream of the installed line plus those the deformed net holds past it
+    (``held_by_net``, at the last snapshot), over the initial grain mass."""
+    g, fin = run.get("last_grains"), run["final"]
+    line = run["scene"].get("channel", {}).get("barrier_x_m")
+    if g is None or line is None or "node_positions_m" not in fin or not np.isfinite(m["initial_mass_kg"]):
+        return np.nan
+    p, r = g["grain_positions_m"], g["grain_radii_m"]
+    rho = float(run["scene"]["debris"]["material"]["density_kg_m3"])
+    mass = rho * 4.0 / 3.0 * np.pi * r**3
+    held = held_by_net(p, r, fin["node_positions_m"], fin["node_initial_positions_m"], line)
+    return float((mass[p[:, 0] <= line].sum() + mass[held].sum()) / m["initial_mass_kg"])
 
 
 def _max(s, k):
@@ -270,6 +307,7 @@ def metrics(run, **classify_kwargs):
     else:
         m["stationary_impact_N"] = m["end_time_s"] = np.nan
     m["retained_fraction"] = float(d["retained_fraction"][-1]) if "retained_fraction" in d and len(d["retained_fraction"]) else np.nan
+    m["held_fraction"] = held_fraction(run, m)
     m["max_mean_velocity_x_m_s"] = _max(d, "mean_velocity_x_m_s")
     m["max_mean_velocity_y_m_s"] = _max(d, "mean_velocity_y_m_s")
     m["max_speed_m_s"] = _max(d, "max_speed_m_s")

@@ -21,6 +21,9 @@ Definitions used in the tables and claims
 * max flow velocity: the largest mean debris velocity along x (the curve of Fig. 6);
 * retained fraction: the last value of ``series/debris/retained_fraction``: the grains
   upstream of the barrier's installed line over the initial grain mass;
+* held by the net: those grains plus the ones past the line that the deformed net holds in its
+  bulge at the last snapshot (``studies.runs.held_by_net``), over the initial grain mass; n/a
+  for a file without snapshots (rows kept before the last snapshot was kept);
 * max elongation: the largest ``series/net/max_elongation_x_m``;
 * failure mode: ``studies.failure_modes.classify`` with its default parameters.
 """
@@ -38,7 +41,7 @@ from .pending import complete
 
 # columns of the run table (metric key, header)
 COLUMNS = [("peak_impact_N", "peak impact [N]"), ("stationary_impact_N", "stationary impact [N]"),
-           ("F_T_N", "F_T [N]"), ("F_T_grains_N", "F_T grains only [N]"), ("retained_fraction", "retained fraction"),
+           ("F_T_N", "F_T [N]"), ("F_T_grains_N", "F_T grains only [N]"), ("retained_fraction", "retained fraction"), ("held_fraction", "held by the net"),
            ("max_mean_velocity_x_m_s", "max mean v_x [m/s]"), ("max_elongation_m", "max elongation [m]"),
            ("max_tensile_N", "max total tensile [N]"), ("max_utilisation", "max bond utilisation"),
            ("broken_bonds", "broken bonds"),

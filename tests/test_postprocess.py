@@ -276,3 +276,23 @@ def test_vtk_export_without_barrier_and_without_debris(tmp_path):
 
 if __name__ == "__main__":
     sys.exit(pytest.main([__file__, "-q"]))
+
+
+def test_held_by_net_counts_the_bulge_and_not_what_went_past_or_over():
+    """``studies.runs.held_by_net`` on a net installed at x = 6 m over a 1 m square (y up, z
+    across, nodes 0.05 m apart) that bulges downstream to x = 6.8 m at its centre: a grain in
+    the bulge is held, one past the bulge or above the net's top is not, one upstream of the
+    line is not a grain past it."""
+    from studies.runs import held_by_net
+    y, z = np.meshgrid(np.linspace(0, 1, 21), np.linspace(0, 1, 21), indexing="ij")
+    installed = np.column_stack([np.full(y.size, 6.0), y.ravel(), z.ravel()])
+    bulge = 0.8 * (1 - ((y.ravel() - 0.5) / 0.5) ** 2) * (1 - ((z.ravel() - 0.5) / 0.5) ** 2)
+    deformed = installed + np.column_stack([bulge, 0 * bulge, 0 * bulge])
+    grains = np.array([(6.4, 0.5, 0.5), (6.79, 0.5, 0.5), (6.85, 0.5, 0.5), (7.2, 0.5, 0.5),
+                       (6.3, 1.3, 0.5), (5.5, 0.5, 0.5), (6.2, 0.02, 0.02)])
+    radii = np.full(len(grains), 0.02)
+    held = held_by_net(grains, radii, deformed, installed, line_x_m=6.0)
+    # in the bulge; its upstream side (x - r = 6.77) behind the net's 6.8; its upstream side
+    # (6.83) past the net; far past; 0.3 m above the top; upstream of the line; past the
+    # net near its anchored corner, which moves 0.1 m at most within reach
+    np.testing.assert_array_equal(held, [True, True, False, False, False, False, False])

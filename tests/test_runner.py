@@ -84,14 +84,17 @@ def test_a_finished_table_is_skipped(local_run):
 
 
 def test_a_kept_row_holds_what_the_summaries_read_and_counts_as_done(local_run, tmp_path):
-    """--keep writes a done row without its snapshots; a row whose results folder lost its file
+    """--keep writes a done row with only its last snapshot; a row whose results folder lost its file
     but whose kept copy is there is done: skipped without starting its scene, summarised the same."""
     import dataclasses
     done = local_run["rows"][0]
     row = dataclasses.replace(done, kept=str(tmp_path / "kept" / os.path.basename(done.h5)), keep=True)
     assert runner.run_row(row)["status"] == "skipped" and os.path.isfile(row.kept)
     with h5py.File(done.h5, "r") as full, h5py.File(row.kept, "r") as kept:
-        assert "snapshots" in full and "snapshots" not in kept
+        last = max(full["snapshots"])
+        assert len(full["snapshots"]) > 1 and list(kept["snapshots"]) == [last]
+        for name in full["snapshots"][last]:
+            np.testing.assert_array_equal(full["snapshots"][last][name][()], kept["snapshots"][last][name][()])
         assert dict(full.attrs).keys() == dict(kept.attrs).keys()
         names = []
         full.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) and not n.startswith("snapshots/") else None)
