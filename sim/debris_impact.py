@@ -116,6 +116,10 @@ def scene_from_params(p):
     debris_material = dataclasses.replace(DEBRIS, young_Pa=DEBRIS.young_Pa * p["grain_young_scale"])
     wall_material = dataclasses.replace(WALL, young_Pa=WALL.young_Pa * p["grain_young_scale"])
     check_range("length_scale", p["length_scale"], 0.0, 1.0, lo_open=True)
+    if p["net_similarity"] and p["length_scale"] == 1.0:
+        from base.validate import ParameterError
+        raise ParameterError(f"net_similarity=True: preset {p['preset']!r} is at full scale (length_scale 1); "
+                             f"the reduced presets are {sorted(k for k, v in PRESETS.items() if v.get('length_scale', 1.0) < 1)}")
     net_factor = p["length_scale"] ** 2 if p["net_similarity"] else 1.0
     wire = BondProperties(k_n_per_area_N_m3=p["bond_k_n_per_area_N_m3"] * net_factor,
                           sigma_c_Pa=p["bond_strength_Pa"] * net_factor,

@@ -48,6 +48,17 @@ def test_barrier_outside_the_channel_or_taller_than_the_domain():
     refused(lambda: Scene.in_channel(full, barrier=Barrier()), "barrier_x_m", "2.0", "(2, 2)")
 
 
+def test_net_similarity_needs_a_reduced_preset():
+    refused(lambda: debris_impact.scene_from_params(impact_params(net_similarity=True)),
+            "net_similarity", "'test'", "full scale", "quick", "reference", "study")
+    refused(lambda: debris_impact.scene_from_params(impact_params(length_scale=0.0)),
+            "length_scale", "allowed range")
+
+
+def test_node_inertia_below_the_nodes_own():
+    refused(lambda: Barrier(node_inertia_scale=0.5), "barrier.node_inertia_scale", "0.5", "allowed range")
+
+
 def test_node_spacing_below_a_node_diameter():
     refused(lambda: build_barrier("I", d1_m=0.005), "d1_m", "0.005")
     refused(lambda: build_barrier("II", d2_m=0.008), "d2_m", "0.008")
