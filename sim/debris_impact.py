@@ -57,7 +57,7 @@ from base.debris import Debris, DebrisSpec
 from base.geometry import Channel
 from base.materials import DEBRIS, WALL, BondProperties
 from base.scene import Barrier, Coupling, Outputs, RunControl, Scene, Walls
-from base.validate import check_choice, check_range, positive
+from base.validate import ParameterError, check_choice, check_range, positive
 
 DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_type="I",
                 barrier_height_m=1.48, channel_length_m=9.0, channel_width_m=1.2,
@@ -100,7 +100,6 @@ def scene_from_params(p):
     check_choice("preset", p["preset"], PRESETS)
     positive("barrier_height_m", p["barrier_height_m"])
     if p["barrier_height_m"] > p["channel_height_m"]:
-        from base.validate import ParameterError
         raise ParameterError(f"barrier_height_m={p['barrier_height_m']!r}: taller than the domain "
                              f"(channel_height_m={p['channel_height_m']!r}); allowed range is "
                              f"(0, {p['channel_height_m']:g}]")
@@ -117,7 +116,6 @@ def scene_from_params(p):
     wall_material = dataclasses.replace(WALL, young_Pa=WALL.young_Pa * p["grain_young_scale"])
     check_range("length_scale", p["length_scale"], 0.0, 1.0, lo_open=True)
     if p["net_similarity"] and p["length_scale"] == 1.0:
-        from base.validate import ParameterError
         raise ParameterError(f"net_similarity=True: preset {p['preset']!r} is at full scale (length_scale 1); "
                              f"the reduced presets are {sorted(k for k, v in PRESETS.items() if v.get('length_scale', 1.0) < 1)}")
     net_factor = p["length_scale"] ** 2 if p["net_similarity"] else 1.0

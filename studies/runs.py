@@ -15,6 +15,8 @@ import re
 import h5py
 import numpy as np
 
+from base.constants import sphere_volume_m3
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # study folder name -> kind (which summary) and which scene script the table drives
@@ -252,8 +254,7 @@ def held_fraction(run, m):
     if g is None or line is None or "node_positions_m" not in fin or not np.isfinite(m["initial_mass_kg"]):
         return np.nan
     p, r = g["grain_positions_m"], g["grain_radii_m"]
-    rho = float(run["scene"]["debris"]["material"]["density_kg_m3"])
-    mass = rho * 4.0 / 3.0 * np.pi * r**3
+    mass = float(run["scene"]["debris"]["material"]["density_kg_m3"]) * sphere_volume_m3(r)
     held = held_by_net(p, r, fin["node_positions_m"], fin["node_initial_positions_m"], line)
     return float((mass[p[:, 0] <= line].sum() + mass[held].sum()) / m["initial_mass_kg"])
 

@@ -274,9 +274,6 @@ def test_vtk_export_without_barrier_and_without_debris(tmp_path):
     assert export_vtk(str(h5), str(tmp_path / "c")) == []
 
 
-if __name__ == "__main__":
-    sys.exit(pytest.main([__file__, "-q"]))
-
 
 def test_held_by_net_counts_the_bulge_and_not_what_went_past_or_over():
     """``studies.runs.held_by_net`` on a net installed at x = 6 m over a 1 m square (y up, z
@@ -296,3 +293,7 @@ def test_held_by_net_counts_the_bulge_and_not_what_went_past_or_over():
     # (6.83) past the net; far past; 0.3 m above the top; upstream of the line; past the
     # net near its anchored corner, which moves 0.1 m at most within reach
     np.testing.assert_array_equal(held, [True, True, False, False, False, False, False])
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__, "-q"]))
