@@ -255,3 +255,13 @@ def barrier_types_claims(done, expected_n):
 def cables_claims(done, expected_n):
     return [Claim("(No trend of SPEC's list is about the Group III load test)", "see fig11_cable_profiles.png",
                   "not applicable", "none")]
+
+
+def drag_law_claims(done, expected_n):
+    rs = sorted(done, key=lambda r: r["p"]["drag_law"])
+    nums = "; ".join(f"{r['p']['drag_law']}: peak {fmt(r['m']['peak_impact_N'])} N, 50 ms peak "
+                     f"{fmt(r['m']['peak_impact_smoothed_N'])} N, stationary {fmt(r['m']['stationary_impact_N'])} N, "
+                     f"retained {fmt(100 * r['m']['retained_fraction'])} %, max mean v_x "
+                     f"{fmt(r['m']['max_mean_velocity_x_m_s'])} m/s" for r in rs)
+    return [Claim("(No trend of SPEC's list is about the drag law: the laws side by side)", nums or "no runs",
+                  "not applicable", "none")]

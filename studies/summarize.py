@@ -53,6 +53,24 @@ def varying_columns(rows):
     return [k for k in keys if len({repr(r[2][k]) for r in rows}) > 1] or ["preset"]
 
 
+def load_done(study_dir, table, search):
+    """(rows, done, missing) of a study's table: ``done`` the rows whose complete HDF5 file is
+    in one of the ``search`` folders (dicts: line, desc, p, stem, path, run, m), ``missing``
+    (line, description, stem) of the others (absent, running or cut short)."""
+    _, info = R.study_info(study_dir)
+    rows = R.study_rows(study_dir, table)
+    done, missing = [], []
+    for line, desc, p, stem in rows:
+        path = R.find_h5(stem, search)
+        if path is None or not complete(path):
+            missing.append((line, desc, stem))
+            continue
+        run = R.load_run(path)
+        m = R.metrics(run) if info["kind"] != "cables" else {"wall_time_s": run["wall_time_s"]}
+        done.append(dict(line=line, desc=desc, p=p, stem=stem, path=path, run=run, m=m))
+    return rows, done, missing
+
+
 def summarize(study_dir, results_dir, table=None, extra_dirs=(), per_run=False):
     study_dir = os.path.abspath(study_dir)
     name, info = R.study_info(study_dir)
@@ -62,17 +80,8 @@ def summarize(study_dir, results_dir, table=None, extra_dirs=(), per_run=False):
     out_dir = results_dir if os.path.isabs(results_dir) else os.path.join(study_dir, results_dir)
     os.makedirs(out_dir, exist_ok=True)
     table = os.path.join(study_dir, table) if table and not os.path.isabs(table) else (table or R.default_table(study_dir))
-    rows = R.study_rows(study_dir, table)
     search = [out_dir] + [os.path.abspath(d) for d in extra_dirs] + [R.kept_folder(study_dir, table)]
-    done, missing = [], []
-    for line, desc, p, stem in rows:
-        path = R.find_h5(stem, search)
-        if path is None or not complete(path):       # absent, running or cut short
-            missing.append((line, desc, stem))
-            continue
-        run = R.load_run(path)
-        m = R.metrics(run) if info["kind"] != "cables" else {"wall_time_s": run["wall_time_s"]}
-        done.append(dict(line=line, desc=desc, p=p, stem=stem, path=path, run=run, m=m))
+    rows, done, missing = load_done(study_dir, table, search)
     written = []
     claims = []
     if done:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from base.registry import Registry
 
 from .. import claims as C
-from . import barrier_types, cables, failure_stiffness, failure_strength, slope, solid_fraction
+from . import barrier_types, cables, drag_law, failure_stiffness, failure_strength, slope, solid_fraction
 
 
 @dataclass(frozen=True)
@@ -22,3 +22,4 @@ STUDY_KINDS.register("failure_strength", StudyKind(failure_strength.figures, C.f
 STUDY_KINDS.register("failure_stiffness", StudyKind(failure_stiffness.figures, C.failure_stiffness_claims))
 STUDY_KINDS.register("barrier_types", StudyKind(barrier_types.figures, C.barrier_types_claims))
 STUDY_KINDS.register("cables", StudyKind(cables.figures, C.cables_claims))
+STUDY_KINDS.register("drag_law", StudyKind(drag_law.figures, C.drag_law_claims))
