@@ -92,26 +92,29 @@ def slope_claims(done, expected_n):
 def growth_then_level(phis, vals):
     """(verdict, rule) for "grows with phi up to ~55 %, then levels off"."""
     rule = ("below the threshold (phi <= 55.08 %) the values rise with phi (Spearman rank correlation "
-            ">= 0.8), and above it (55.08 -> 60.41 %) the slope dv/dphi is less than half the mean "
-            "slope below it (v(55.08 %) - v(lowest phi)) / (55.08 % - lowest phi)")
+            ">= 0.8; with two runs there, the higher phi's value is the larger), and above it the slope "
+            "dv/dphi from the last run at or below 55.08 % (the pivot) to the highest phi is less than half "
+            "the mean slope below it (v(pivot) - v(lowest phi)) / (pivot - lowest phi)")
     phis, vals = np.asarray(phis, float), np.asarray(vals, float)
     ok = np.isfinite(vals)
     phis, vals = phis[ok], vals[ok]
     below = phis <= THRESHOLD_PHI + 1e-9
-    if below.sum() < 3 or not np.any(np.isclose(phis, THRESHOLD_PHI)) or not np.any(phis > THRESHOLD_PHI + 1e-9):
-        return f"{NA} (needs >= 3 runs up to 55.08 % including it, and one above)", rule
+    if below.sum() < 2 or not np.any(~below):
+        return f"{NA} (needs >= 2 runs up to 55.08 % and one above)", rule
     from_rank = lambda a: np.argsort(np.argsort(a))  # noqa: E731
-    rho = float(np.corrcoef(from_rank(phis[below]), from_rank(vals[below]))[0, 1])
-    i_t = int(np.flatnonzero(np.isclose(phis, THRESHOLD_PHI))[0])
+    rho = (float(np.corrcoef(from_rank(phis[below]), from_rank(vals[below]))[0, 1]) if below.sum() >= 3
+           else float(np.sign(vals[below][np.argmax(phis[below])] - vals[below][np.argmin(phis[below])])))
+    i_t = int(np.flatnonzero(below)[np.argmax(phis[below])])
     lo = int(np.argmin(np.where(below, phis, np.inf)))
     slope_below = (vals[i_t] - vals[lo]) / (phis[i_t] - phis[lo])
-    above = np.flatnonzero(phis > THRESHOLD_PHI + 1e-9)
+    above = np.flatnonzero(~below)
     j = int(above[np.argmax(phis[above])])
     slope_above = (vals[j] - vals[i_t]) / (phis[j] - phis[i_t])
     grows = rho >= 0.8
     levels = slope_below > 0 and abs(slope_above) < 0.5 * slope_below
     verdict = HOLDS if grows and levels else FAILS
-    return (f"{verdict} (Spearman below {rho:.2f}; slope below {slope_below:.3g}, above {slope_above:.3g} per unit phi)",
+    pivot = "" if np.isclose(phis[i_t], THRESHOLD_PHI) else f"; pivot {100 * phis[i_t]:.2f} %, no run at 55.08 %"
+    return (f"{verdict} (Spearman below {rho:.2f}; slope below {slope_below:.3g}, above {slope_above:.3g} per unit phi{pivot})",
             rule)
 
 

@@ -288,6 +288,23 @@ def test_strength_transition_verdict(strengths, broken, verdict):
     assert strength_transition_verdict(strengths, broken).startswith(verdict)
 
 
+@pytest.mark.parametrize("phis,vals,verdict", [
+    ((0.1, 0.3, 0.5508, 0.6041), (1.0, 2.0, 3.0, 3.1), "holds"),          # slope above 1.9 < 0.5 x 4.44
+    ((0.1, 0.3, 0.5508, 0.6041), (1.0, 2.0, 3.0, 4.5), "does not hold"),  # keeps rising: 28 > 2.2
+    ((0.1, 0.3, 0.5508, 0.6041), (1.0, 3.0, 2.0, 2.0), "does not hold"),  # not rising below
+    ((0.2373, 0.4983, 0.6041), (1.0, 2.0, 2.1), "holds"),                 # pivot 49.83 %: 0.94 < 0.5 x 3.83
+    ((0.2373, 0.4983, 0.6041), (2.0, 1.0, 1.0), "does not hold"),         # falls below the threshold
+    ((0.2373, 0.4983, 0.6041), (1.0, 2.0, 2.5), "does not hold"),         # 4.7 > 0.5 x 3.83
+    ((0.4983, 0.6041), (1.0, 1.0), "cannot be evaluated"),                # one run below
+    ((0.2373, 0.4983), (1.0, 2.0), "cannot be evaluated"),                # none above
+])
+def test_growth_then_level(phis, vals, verdict):
+    from studies.claims import growth_then_level
+    got, _ = growth_then_level(phis, vals)
+    assert got.startswith(verdict), got
+    assert ("no run at 55.08 %" in got) == (verdict != "cannot be evaluated" and 0.5508 not in phis)
+
+
 # ---------------------------------------------------------------------------------------
 # Group II normalises by F_T = m_T g sin(theta), m_T the grains plus the block's water
 
