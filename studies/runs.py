@@ -197,6 +197,7 @@ def load_run(path):
     with h5py.File(path, "r") as f:
         run["scene"] = json.loads(f.attrs.get("scene", "{}"))
         run["wall_time_s"] = float(f.attrs.get("wall_time_s", np.nan))
+        run["cpu_time_s"] = float(f.attrs.get("cpu_time_s", np.nan))
         run["static_reached"] = bool(f.attrs.get("static_reached", False))
         for g in ("debris", "impact", "bonds", "net", "anchors"):
             run[g], run[g + "_attrs"] = _series(f, g)

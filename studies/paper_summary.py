@@ -1,0 +1,424 @@
+"""The paper's numbers and trends beside this project's, at the paper's geometry and at the
+study preset (issue 15), from the runs' HDF5 files alone.
+
+    /usr/bin/python3 -m studies.paper_summary [--out DIR] [--readme]
+
+Writes ``DIR/summary.md`` (default ``studies/paper/``) and its figures; ``--readme`` also
+rewrites the README's studies table (between its ``<!-- studies table -->`` marks) from the same
+files. A study's paper-scale rows are its ``paper.table`` (files in ``results_paper/``, then
+``kept_paper/``), its study-preset rows its ``params.table`` (``results/``, then ``kept/``).
+
+Each claim's verdict is ``studies.claims``' rule, applied to each scale's runs alone. Where a
+claim compares peak forces of single runs, each compared step (the two values' difference over
+their mean) is set against the packing-to-packing spread of the peak force ((max - min) / mean)
+of the four `paper_fast`-numerics twins of the accuracy-cost scene
+(``studies/accuracy_cost/kept_fast``, tags ``ff``, ``ffa``, ``ffb``, ``ffc``): a step smaller
+than that spread is not told apart from the scatter by one run per case. That spread was
+measured on the 1/3-scale scene; at the paper's scale, with eight times the grains, it is not
+measured.
+"""
+import argparse
+import glob
+import io
+import os
+import re
+import sys
+
+import numpy as np
+
+from . import runs as R
+from .claims import NA, PAPER
+from .formatting import fmt
+from .kinds import STUDY_KINDS
+from .kinds._plot import plt, savefig
+from .summarize import load_done
+from .twins import group_values, spread, MEASURES
+
+STUDIES_DIR = os.path.join(R.REPO, "studies")
+OUT_DIR = os.path.join(STUDIES_DIR, "paper")
+SCALES = (("paper", "paper.table", "at the paper's geometry (`paper_fast`)"),
+          ("study", "params.table", "at the study preset (half scale, `study`)"))
+COMPARED = ("group1_slope", "group2_solid_fraction", "barrier_types", "failure_strength", "failure_stiffness")
+TWINS_DIR = os.path.join(STUDIES_DIR, "accuracy_cost", "kept_fast")
+TWIN_TAGS = ("ff", "ffa", "ffb", "ffc")
+DRAG_STUDY, DRAG_BASELINE = "drag_law", ("group1_slope", "paper.table", "g1p_theta35")
+DRAG_LAWS_COMPARED = ("koch_hill", "di_felice", "koch_hill_eq9_model_a")
+README = os.path.join(R.REPO, "README.md")
+README_MARKS = ("<!-- studies table: /usr/bin/python3 -m studies.paper_summary --readme -->",
+                "<!-- end of the studies table -->")
+
+# The reading of a difference, where the runs give one (the analysis behind it is in the
+# closing notes of issue 15); keyed by the claim's text.
+WHY = {
+    "Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)":
+        "the net's free top edge sags under the flow (at mid-span from 1.065 m to about 0.7 m on "
+        "Barrier I) and a third of the grains pass over it to the channel's end; those that stay "
+        "lie mostly in the net's bulge past the installed line, so SPEC's measure (upstream of the "
+        "line) is far below the held one, and both below the paper's",
+}
+
+
+def rows_of(study, table_name):
+    """(rows, done, missing) of one study's table at one scale ([], [], []: no such table)."""
+    study_dir = os.path.join(STUDIES_DIR, study)
+    table = os.path.join(study_dir, table_name)
+    if not os.path.isfile(table):
+        return [], [], []
+    search = [R.folder_for(study_dir, "results", table_name), R.folder_for(study_dir, "kept", table_name)]
+    return load_done(study_dir, table, search)
+
+
+def twin_spreads():
+    """{measure key: (max - min) / mean} over the paper_fast-numerics twins, or {} without them."""
+    if not os.path.isdir(TWINS_DIR):
+        return {}
+    try:
+        vals = group_values(TWINS_DIR, TWIN_TAGS)
+    except SystemExit:
+        return {}
+    return {k: float(s) for (k, _), s in zip(MEASURES, spread(vals))}
+
+
+def relative_step(a, b):
+    return abs(a - b) / (0.5 * abs(a + b)) if np.isfinite(a) and np.isfinite(b) and a + b else np.nan
+
+
+def peak_steps(text, done):
+    """The (label, relative step) pairs a peak-force claim's verdict rests on, or None."""
+    pk = lambda r: r["m"]["peak_impact_N"]  # noqa: E731
+    if text.startswith("Peak impact force grows with slope"):
+        rs = sorted(done, key=lambda r: r["p"]["slope_deg"])
+        return [(f"{a['p']['slope_deg']:g}->{b['p']['slope_deg']:g} deg", relative_step(pk(a), pk(b))) for a, b in zip(rs, rs[1:])]
+    if text.startswith("Double twists and cables reduce the peak"):
+        order = {"I": 0, "II": 1, "III": 2}
+        rs = sorted(done, key=lambda r: order.get(r["p"]["barrier_type"], 9))
+        return [(f"{a['p']['barrier_type']}->{b['p']['barrier_type']}", relative_step(pk(a), pk(b))) for a, b in zip(rs, rs[1:])]
+    if text.startswith("A mixture's peak force exceeds"):
+        pairs = {}
+        for r in done:
+            pairs.setdefault(round(r["p"]["solid_fraction"], 6), {})[r["p"]["fluid"]] = r
+        return [(f"{100 * phi:.2f} %", relative_step(pk(d["mixture"]), pk(d["dry"])))
+                for phi, d in sorted(pairs.items()) if {"mixture", "dry"} <= set(d)]
+    return None
+
+
+def scatter_note(text, done, spreads):
+    steps = peak_steps(text, done)
+    if not steps or "peak_impact_N" not in spreads:
+        return ""
+    s = spreads["peak_impact_N"]
+    inside = [lab for lab, x in steps if np.isfinite(x) and x < s]
+    return (f"steps {', '.join(f'{lab} {100 * x:.0f} %' for lab, x in steps)} against the twins' spread "
+            f"{100 * s:.0f} %: " + (f"{len(inside)} of {len(steps)} within the scatter" if inside else "all beyond the scatter"))
+
+
+def verdict_word(verdict):
+    return verdict.split(" (")[0]
+
+
+def claim_rows(spreads):
+    """[(study, claim text, {scale: (Claim or None, done, n rows)})], claims matched by text."""
+    out = []
+    for study in COMPARED:
+        kind = STUDY_KINDS.get(R.STUDIES[study]["kind"])
+        per_scale = {}
+        for scale, table, _ in SCALES:
+            rows, done, _ = rows_of(study, table)
+            claims = kind.claims(done, len(rows)) if rows else []
+            per_scale[scale] = (rows, done, {c.text: c for c in claims})
+        texts = list(dict.fromkeys(t for _, _, cs in per_scale.values() for t in cs))
+        for t in texts:
+            out.append((study, t, {s: (cs.get(t), done, len(rows)) for s, (rows, done, cs) in per_scale.items()}))
+    return out
+
+
+def cell(claim, done, n, spreads):
+    if claim is None or not n:
+        return "not run at this scale"
+    if not done:
+        return f"not run yet (0 of {n} rows)"
+    note = scatter_note(claim.text, done, spreads)
+    return f"**{claim.verdict}** — {claim.numbers}" + (f"; {note}" if note else "")
+
+
+def difference(paper_claim, study_claim):
+    if paper_claim is None or study_claim is None:
+        return "n/a"
+    a, b = verdict_word(paper_claim.verdict), verdict_word(study_claim.verdict)
+    if NA in (a, b) or "not applicable" in (a, b):
+        return "n/a"
+    return "same verdict" if a == b else f"differs: {a} at the paper's geometry, {b} at the study preset"
+
+
+def retained_rows():
+    """{barrier: {scale: (SPEC retained, held) [%]}} of the barrier_types rows present."""
+    out = {}
+    for scale, table, _ in SCALES:
+        _, done, _ = rows_of("barrier_types", table)
+        for r in done:
+            out.setdefault(r["p"]["barrier_type"], {})[scale] = (100 * r["m"]["retained_fraction"], 100 * r["m"]["held_fraction"])
+    return out
+
+
+def counts_table():
+    from barrier_builders.barrier_types import report_counts
+    text = io.StringIO()
+    table = report_counts(file=text)
+    lines = ["| barrier | component | this project | paper (Table 3) |", "|---|---|---|---|"]
+    for name, (ours, paper) in table.items():
+        for key in ("single_wire", "double_twist", "cables"):
+            lines.append(f"| {name} | {key.replace('_', ' ')} | {ours[key]:,} | {paper[key]:,} |")
+    cable_lines = [ln for ln in text.getvalue().splitlines() if "cable No." in ln or "realised net" in ln]
+    return lines, cable_lines, table
+
+
+def drag_runs():
+    """[(law, run dict)] of the drag-law comparison: the drag_law study's rows and the Koch-Hill
+    baseline (group1_slope's 35 deg paper-scale row, the same parameters)."""
+    out = []
+    study, table, desc = DRAG_BASELINE
+    _, done, _ = rows_of(study, table)
+    out += [("koch_hill", r) for r in done if r["desc"] == desc]
+    _, done, _ = rows_of(DRAG_STUDY, "params.table")
+    out += [(r["p"]["drag_law"], r) for r in done]
+    return out
+
+
+def drag_cd(law, eps_p, re_p, d_m=0.06):
+    """A grain's drag over 1/2 rho_f |dU|^2 pi d^2 / 4 under a law (water; |dU| the superficial
+    slip that gives ``re_p``): Cd for a lone grain, the crowd's effect on it beside."""
+    from coupling.drag import drag_law
+    mu, rho = 1e-3, 1000.0
+    slip = re_p * mu / ((1 - eps_p) * rho * d_m)
+    k = float(drag_law(law)(eps_p, re_p, mu, d_m))
+    return k * np.pi * d_m ** 3 / 6 * slip / (0.5 * rho * slip ** 2 * np.pi * d_m ** 2 / 4)
+
+
+# ---------------------------------------------------------------------------------------
+# figures
+
+def fig_retained(out_dir, written):
+    data = retained_rows()
+    if not data:
+        return
+    types = [t for t in ("I", "II", "III") if t in data]
+    bars = [("paper", lambda t: PAPER["retained_percent"][t], "0.3")]
+    for scale, _, label in SCALES:
+        bars.append((f"{scale} scale: upstream of the line (SPEC)", lambda t, s=scale: data[t].get(s, (np.nan,))[0], None))
+        bars.append((f"{scale} scale: held by the net", lambda t, s=scale: data[t].get(s, (np.nan, np.nan))[1], None))
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    w = 0.8 / len(bars)
+    for k, (lab, f, c) in enumerate(bars):
+        ax.bar(np.arange(len(types)) + (k - (len(bars) - 1) / 2) * w, [f(t) for t in types], w, label=lab, color=c)
+    ax.set_xticks(range(len(types)), [f"Barrier {t}" for t in types])
+    ax.set_ylabel("retained grain mass [%]"), ax.set_ylim(0, 100), ax.grid(alpha=0.3, axis="y"), ax.legend(fontsize=7)
+    ax.set_title("Retained mass, phi 23.73 %, H2 1.06 m, 35 deg (cf. Fig. 8b)", fontsize=10)
+    savefig(fig, out_dir, "retained_mass", written)
+
+
+def fig_trends(out_dir, written):
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    for (scale, table, label), style in zip(SCALES, ("o-", "s--")):
+        _, done, _ = rows_of("group1_slope", table)
+        rs = sorted(done, key=lambda r: r["p"]["slope_deg"])
+        if rs:
+            axes[0].plot([r["p"]["slope_deg"] for r in rs], [r["m"]["peak_impact_N"] / r["m"]["F_T_N"] for r in rs],
+                         style, label=f"peak, {scale}")
+            axes[0].plot([r["p"]["slope_deg"] for r in rs], [r["m"]["stationary_impact_N"] / r["m"]["F_T_N"] for r in rs],
+                         style, mfc="none", label=f"stationary, {scale}")
+        _, done, _ = rows_of("group2_solid_fraction", table)
+        for fluid in ("mixture", "dry"):
+            rs = sorted((r for r in done if r["p"]["fluid"] == fluid), key=lambda r: r["p"]["solid_fraction"])
+            if rs:
+                axes[1].plot([100 * r["p"]["solid_fraction"] for r in rs], [r["m"]["peak_impact_N"] / r["m"]["F_T_N"] for r in rs],
+                             style, mfc="none" if fluid == "dry" else None, label=f"{fluid}, {scale}")
+        _, done, _ = rows_of("failure_strength", table)
+        rs = sorted(done, key=lambda r: r["p"]["bond_strength_Pa"])
+        if rs:
+            axes[2].plot([r["p"]["bond_strength_Pa"] / 1e6 for r in rs], [r["m"]["broken_bonds"] for r in rs], style, label=scale)
+    axes[0].set_xlabel("slope [deg]"), axes[0].set_ylabel("impact force / F_T [-]")
+    axes[0].set_title("Group I: force against slope (cf. Fig. 5)", fontsize=10)
+    axes[1].axvline(100 * PAPER["threshold_solid_fraction"], color="0.5", ls=":", label="paper's threshold")
+    axes[1].set_xlabel("solid fraction [%]"), axes[1].set_ylabel("peak impact force / F_T [-]")
+    axes[1].set_title("Group II: normalised peak (cf. Fig. 8a)", fontsize=10)
+    axes[2].axvline(PAPER["strength_transition_MPa"], color="0.5", ls=":", label="paper: ~19 MPa")
+    axes[2].set_xlabel("bond strength [MPa] (400 MN/m)"), axes[2].set_ylabel("broken bonds [-]")
+    axes[2].set_title("Failure strength (cf. Fig. 14)", fontsize=10)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    savefig(fig, out_dir, "trends_both_scales", written)
+
+
+def fig_drag(out_dir, written, runs):
+    if not runs:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for law, r in runs:
+        run = r["run"]
+        axes[0].plot(run["impact"]["time_s"], run["impact"]["impact_force_N"], lw=0.9, label=law)
+        axes[1].plot(run["debris"]["time_s"], run["debris"]["mean_velocity_x_m_s"], lw=1.1, label=law)
+    axes[0].set_ylabel("impact force [N]"), axes[1].set_ylabel("mean debris velocity along x [m/s]")
+    for ax in axes:
+        ax.set_xlabel("time [s]"), ax.grid(alpha=0.3), ax.legend(fontsize=8)
+    axes[0].set_title("35 deg, phi 49.83 %, Barrier I, paper scale: per drag law", fontsize=10)
+    savefig(fig, out_dir, "drag_laws", written)
+
+
+# ---------------------------------------------------------------------------------------
+# the summary
+
+def render(spreads, written, out_dir):
+    rel = lambda p: os.path.relpath(p, out_dir)  # noqa: E731
+    out = ["# The paper beside this project, at the paper's geometry and at the study preset", "",
+           "Generated by `/usr/bin/python3 -m studies.paper_summary` from the runs' HDF5 files alone "
+           "(the rules and where the files are looked for: its docstring). The paper's geometry runs at "
+           "the `paper_fast` numerics (grain and wall moduli x 0.01, node spin inertia x 8; within the "
+           "scatter of the quick numerics: `studies/accuracy_cost/reference_fast`); the study preset is "
+           "the half-scale `study` preset, where the net is relatively four times stiffer.", ""]
+    if "peak_impact_N" in spreads:
+        out += [f"Packing-to-packing spread of single runs ((max - min) / mean of four `paper_fast`-numerics "
+                f"twins, 1/3-scale scene): peak force {100 * spreads['peak_impact_N']:.0f} %, 50 ms peak "
+                f"{100 * spreads['peak_impact_smoothed_N']:.0f} %, stationary force "
+                f"{100 * spreads['stationary_impact_N']:.0f} %, retained fraction "
+                f"{100 * spreads['retained_fraction']:.1f} %. Every case below ran once (one seed): a peak-force "
+                "step smaller than that spread is not told apart from the scatter.", ""]
+    out += ["## The paper's trends and numbers", "",
+            "| study | the paper | ours at the paper's geometry | ours at the study preset | difference | why |",
+            "|---|---|---|---|---|---|"]
+    for study, text, per in claim_rows(spreads):
+        (cp, dp, np_), (cs, ds, ns) = per["paper"], per["study"]
+        paper = text
+        if text.startswith("Retained mass rises"):
+            paper += " (" + ", ".join(f"{t}: {v} %" for t, v in PAPER["retained_percent"].items()) + ")"
+        out.append(f"| `{study}` | {paper} | {cell(cp, dp, np_, spreads)} | {cell(cs, ds, ns, spreads)} | "
+                   f"{difference(cp, cs)} | {WHY.get(text, '')} |")
+    out += ["", "## Retained mass, Barriers I-III (phi 23.73 %, H2 1.06 m, 35 deg; Fig. 8b)", "",
+            "SPEC's measure counts the grains upstream of the barrier's installed line; \"held\" adds those "
+            "past it that the deformed net holds in its bulge (`studies.runs.held_by_net`). Which of the two "
+            "the paper's figures count it does not say (its net bulges 0.32 m past the line at H2 1.48 m, "
+            "Fig. 18): both are shown, the difference taken against the held one.", "",
+            "| barrier | paper [%] | paper geometry: SPEC / held [%] | study preset: SPEC / held [%] | held - paper, paper geometry [points] | why |",
+            "|---|---|---|---|---|---|"]
+    data = retained_rows()
+    why = WHY["Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)"]
+    for t, paper in PAPER["retained_percent"].items():
+        d = data.get(t, {})
+        cells = [" / ".join(fmt(x, 3) for x in d[s]) if s in d else "not run yet" for s, _, _ in SCALES]
+        diff = f"{d['paper'][1] - paper:+.1f}" if "paper" in d and np.isfinite(d["paper"][1]) else "n/a"
+        out.append(f"| {t} | {paper} | {cells[0]} | {cells[1]} | {diff} | {why if 'paper' in d else ''} |")
+    lines, cable_lines, _ = counts_table()
+    out += ["", "## Table 3's bond counts (H2 = 1.06 m)", "",
+            "From the builder (`barrier_builders.barrier_types.report_counts`), which every run's net comes from.",
+            ""] + lines + [""] + [f"- {re.sub(r'^III +', 'Barrier III ', ln.strip())}" for ln in cable_lines]
+    out += ["", "## The drag law's regime (35 deg, phi 49.83 %, Barrier I, paper scale)", "",
+            "A 6 cm grain's drag over 1/2 rho_f |dU|^2 pi d^2 / 4 under each law (`coupling.drag`, |dU| the "
+            "superficial slip): alone (eps_p 0) it is the drag coefficient Cd. At the debris' particle "
+            "Reynolds numbers of 1e4-1e5 Koch-Hill's inertial term keeps a lone grain's Cd near 1.09, where "
+            "a sphere's is 0.4-0.5 (Di Felice's tends to 0.63^2 = 0.40); the paper's literal Eq. 9 is "
+            "Koch-Hill times eps_f, the same alone and half of it at eps_p 0.5.", "",
+            "| law | eps_p 0, Re_p 1e3 | 1e4 | 1e5 | eps_p 0.2373, Re_p 1e4 | eps_p 0.4983, Re_p 1e4 |",
+            "|---|---|---|---|---|---|"]
+    for law in DRAG_LAWS_COMPARED:
+        cells = [drag_cd(law, 0.0, re) for re in (1e3, 1e4, 1e5)] + [drag_cd(law, e, 1e4) for e in (0.2373, 0.4983)]
+        out.append(f"| {law} | " + " | ".join(fmt(c, 3) for c in cells) + " |")
+    runs = drag_runs()
+    out += ["", "| law | peak [N] | 50 ms peak [N] | stationary [N] | retained (SPEC) | held by the net | max mean v_x [m/s] | file |",
+            "|---|---|---|---|---|---|---|---|"]
+    for law, r in runs:
+        m = r["m"]
+        out.append(f"| {law} | {fmt(m['peak_impact_N'])} | {fmt(m['peak_impact_smoothed_N'])} | {fmt(m['stationary_impact_N'])} | "
+                   f"{fmt(m['retained_fraction'], 3)} | {fmt(m['held_fraction'], 3)} | {fmt(m['max_mean_velocity_x_m_s'])} | `{r['stem']}.h5` |")
+    have = {law for law, _ in runs}
+    missing = [law for law in DRAG_LAWS_COMPARED if law not in have]
+    if missing:
+        out += ["", f"Not run yet: {', '.join(missing)} (`studies/run_study.sh drag_law`; Koch-Hill is "
+                "`group1_slope/paper.table`'s 35 deg row)."]
+    spent = cost_of_runs()
+    out += ["", "## What the runs behind this cost", "",
+            "| scale | runs | wall time summed [h] | YADE CPU summed [h] |", "|---|---|---|---|"]
+    out += [f"| {scale} | {n} | {w / 3600:.2f} | {c / 3600:.2f} |" for scale, (n, w, c) in spent.items()]
+    out += ["", "Each row ran with one OpenMP thread and its solver beside it, two rows at once on 2 cores; "
+            "the solver's CPU is not in the YADE column.", "", "## Figures", ""]
+    out += [f"- `{rel(p)}`" for p in written]
+    return "\n".join(out) + "\n"
+
+
+def cost_of_runs():
+    out = {}
+    for scale, table, _ in SCALES:
+        n = w = c = 0
+        for study in COMPARED + (DRAG_STUDY,):
+            _, done, _ = rows_of(study, table)
+            n += len(done)
+            w += sum(r["run"]["wall_time_s"] for r in done if np.isfinite(r["run"]["wall_time_s"]))
+            c += sum(r["run"]["cpu_time_s"] for r in done if np.isfinite(r["run"]["cpu_time_s"]))
+        out[scale] = (n, w, c)
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# the README's studies table
+
+def readme_rows():
+    """One row per study table that has results: runs done, summed wall time, the verdicts."""
+    lines = ["| study | table | runs | summed wall time | what its summary finds |", "|---|---|---|---|---|"]
+    for study in sorted(R.STUDIES):
+        study_dir = os.path.join(STUDIES_DIR, study)
+        kind = R.STUDIES[study]["kind"]
+        for table in sorted(glob.glob(os.path.join(study_dir, "*.table"))):
+            name = os.path.basename(table)
+            if name == "smoke.table" or kind in ("accuracy_cost", "cables"):
+                continue
+            rows, done, _ = rows_of(study, name)
+            if not done:
+                continue
+            wall = sum(r["run"]["wall_time_s"] for r in done) / 60
+            claims = STUDY_KINDS.get(kind).claims(done, len(rows))
+            finds = "; ".join(f"{c.text}: {verdict_word(c.verdict)}" for c in claims if verdict_word(c.verdict) != "not applicable")
+            lines.append(f"| `{study}` | `{name}` | {len(done)} of {len(rows)} | {wall:.0f} min | {finds or 'see its summary'} |")
+    return lines
+
+
+def update_readme(path=README):
+    text = open(path).read()
+    start, end = README_MARKS
+    if start not in text or end not in text:
+        raise ValueError(f"{path}: no studies-table marks ({start!r} ... {end!r})")
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    with open(path, "w") as f:
+        f.write(head + start + "\n" + "\n".join(readme_rows()) + "\n" + end + tail)
+
+
+def summarize_paper(out_dir=OUT_DIR):
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    fig_retained(out_dir, written)
+    fig_trends(out_dir, written)
+    fig_drag(out_dir, written, drag_runs())
+    spreads = twin_spreads()
+    path = os.path.join(out_dir, "summary.md")
+    with open(path, "w") as f:
+        f.write(render(spreads, written, out_dir))
+    return path, written
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=OUT_DIR)
+    ap.add_argument("--readme", action="store_true")
+    a = ap.parse_args(argv)
+    path, written = summarize_paper(a.out)
+    print(path)
+    for p in written:
+        print(p)
+    if a.readme:
+        update_readme()
+        print(README)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

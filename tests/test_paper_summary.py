@@ -1,0 +1,64 @@
+"""The paper comparison (studies.paper_summary): the drag regime table against closed forms,
+the peak-force steps against the scatter, the README block, and a run over the committed files."""
+import math
+import os
+
+import pytest
+
+from studies import paper_summary as P
+
+
+@pytest.mark.parametrize("re_p", [1e3, 1e4, 1e5])
+def test_lone_grain_drag_coefficients(re_p):
+    # Koch-Hill alone: F = F0 + F3 Re/2 with F0(0) = 1, F3(0) = 0.0673 + 0.0232; Cd = 24 F / Re
+    assert P.drag_cd("koch_hill", 0.0, re_p) == pytest.approx(24 * (1 + (0.0673 + 0.0232) * re_p / 2) / re_p, rel=1e-6)
+    # Di Felice's single-sphere Cd = (0.63 + 4.8 / sqrt(Re))^2
+    assert P.drag_cd("di_felice", 0.0, re_p) == pytest.approx((0.63 + 4.8 / math.sqrt(re_p)) ** 2, rel=1e-6)
+    assert P.drag_cd("koch_hill_eq9_model_a", 0.0, re_p) == pytest.approx(P.drag_cd("koch_hill", 0.0, re_p), rel=1e-6)
+
+
+def test_eq9_is_koch_hill_times_eps_f():
+    for eps_p in (0.2373, 0.4983):
+        assert P.drag_cd("koch_hill_eq9_model_a", eps_p, 1e4) == pytest.approx(
+            (1 - eps_p) * P.drag_cd("koch_hill", eps_p, 1e4), rel=1e-9)
+
+
+def _run(**p_and_peak):
+    peak = p_and_peak.pop("peak")
+    return {"p": p_and_peak, "m": {"peak_impact_N": peak}}
+
+
+def test_peak_steps_against_the_spread():
+    done = [_run(slope_deg=20.0, peak=100.0), _run(slope_deg=30.0, peak=150.0), _run(slope_deg=25.0, peak=110.0)]
+    steps = P.peak_steps("Peak impact force grows with slope angle (20-35 deg)", done)
+    assert [lab for lab, _ in steps] == ["20->25 deg", "25->30 deg"]
+    assert steps[0][1] == pytest.approx(10 / 105) and steps[1][1] == pytest.approx(40 / 130)
+    note = P.scatter_note("Peak impact force grows with slope angle (20-35 deg)", done, {"peak_impact_N": 0.2})
+    assert "1 of 2 within the scatter" in note
+    assert "all beyond" in P.scatter_note("Peak impact force grows with slope angle", done, {"peak_impact_N": 0.05})
+    pairs = [_run(solid_fraction=0.2373, fluid="mixture", peak=120.0), _run(solid_fraction=0.2373, fluid="dry", peak=80.0),
+             _run(solid_fraction=0.4983, fluid="dry", peak=80.0)]
+    steps = P.peak_steps("A mixture's peak force exceeds its dry twin's", pairs)
+    assert steps == [("23.73 %", pytest.approx(0.4))]
+    assert P.peak_steps("Stationary impact force grows with slope angle", done) is None
+
+
+def test_readme_block_is_replaced_between_its_marks(tmp_path, monkeypatch):
+    start, end = P.README_MARKS
+    path = tmp_path / "README.md"
+    path.write_text(f"# head\n{start}\nold table\n{end}\ntail\n")
+    monkeypatch.setattr(P, "readme_rows", lambda: ["| a |", "|---|", "| new |"])
+    P.update_readme(str(path))
+    assert path.read_text() == f"# head\n{start}\n| a |\n|---|\n| new |\n{end}\ntail\n"
+    path.write_text("no marks\n")
+    with pytest.raises(ValueError):
+        P.update_readme(str(path))
+
+
+def test_summary_from_the_committed_files(tmp_path):
+    path, written = P.summarize_paper(str(tmp_path))
+    md = open(path).read()
+    for study in P.COMPARED:
+        assert f"| `{study}` |" in md
+    assert "| I | single wire | 2,305 | 2,305 |" in md          # Table 3, from the builder
+    assert all(os.path.isfile(p) for p in written)
