@@ -268,3 +268,16 @@ def drag_law_claims(done, expected_n):
                      f"{fmt(r['m']['max_mean_velocity_x_m_s'])} m/s" for r in rs)
     return [Claim("(No trend of SPEC's list is about the drag law: the laws side by side)", nums or "no runs",
                   "not applicable", "none")]
+
+
+def twins_claims(done, expected_n):
+    keys = (("peak_impact_N", "peak force"), ("peak_impact_smoothed_N", "50 ms peak"),
+            ("stationary_impact_N", "stationary force"), ("retained_fraction", "retained fraction"),
+            ("max_elongation_m", "max elongation"))
+    nums = []
+    for k, label in keys:
+        v = np.array([r["m"][k] for r in done], float)
+        if len(v) >= 2 and np.all(np.isfinite(v)) and v.mean():
+            nums.append(f"{label} {fmt(v.mean())} (spread {100 * np.ptp(v) / abs(v.mean()):.1f} %)")
+    return [Claim("(No trend of SPEC's list: the twins' mean and spread, (max - min) / mean)",
+                  "; ".join(nums) or "fewer than 2 runs", "not applicable", "none")]

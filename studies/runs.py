@@ -28,6 +28,7 @@ STUDIES = {
     "barrier_types": dict(kind="barrier_types", script="yade_scripts/debris_impact.py"),
     "accuracy_cost": dict(kind="accuracy_cost", script="yade_scripts/debris_impact.py"),
     "drag_law": dict(kind="drag_law", script="yade_scripts/debris_impact.py"),
+    "paper_twins": dict(kind="twins", script="yade_scripts/debris_impact.py"),
     # Group III runs the project's own table (see group3_cables/README.md)
     "group3_cables": dict(kind="cables", script="yade_scripts/cable_load_test.py",
                           table="yade_scripts/cable_load_test.table"),

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from base.registry import Registry
 
 from .. import claims as C
-from . import barrier_types, cables, drag_law, failure_stiffness, failure_strength, slope, solid_fraction
+from . import barrier_types, cables, drag_law, failure_stiffness, failure_strength, slope, solid_fraction, twins
 
 
 @dataclass(frozen=True)
@@ -23,3 +23,4 @@ STUDY_KINDS.register("failure_stiffness", StudyKind(failure_stiffness.figures, C
 STUDY_KINDS.register("barrier_types", StudyKind(barrier_types.figures, C.barrier_types_claims))
 STUDY_KINDS.register("cables", StudyKind(cables.figures, C.cables_claims))
 STUDY_KINDS.register("drag_law", StudyKind(drag_law.figures, C.drag_law_claims))
+STUDY_KINDS.register("twins", StudyKind(twins.figures, C.twins_claims))
