@@ -377,7 +377,7 @@ def cost_of_runs():
 
 def readme_rows():
     """One row per study table that has results: runs done, summed wall time, the verdicts."""
-    lines = ["| study | table | runs | summed wall time | what its summary finds |", "|---|---|---|---|---|"]
+    lines = ["| study | table | preset | runs | summed wall time | what its summary finds |", "|---|---|---|---|---|---|"]
     for study in sorted(R.STUDIES):
         study_dir = os.path.join(STUDIES_DIR, study)
         kind = R.STUDIES[study]["kind"]
@@ -390,8 +390,9 @@ def readme_rows():
                 continue
             wall = sum(r["run"]["wall_time_s"] for r in done) / 60
             claims = STUDY_KINDS.get(kind).claims(done, len(rows))
-            finds = "; ".join(f"{c.text}: {verdict_word(c.verdict)}" for c in claims if verdict_word(c.verdict) != "not applicable")
-            lines.append(f"| `{study}` | `{name}` | {len(done)} of {len(rows)} | {wall:.0f} min | {finds or 'see its summary'} |")
+            finds = "; ".join(f"{c.text}: {c.verdict}" for c in claims if verdict_word(c.verdict) != "not applicable")
+            presets = ", ".join(f"`{x}`" for x in sorted({p["preset"] for _, _, p, _ in rows}))
+            lines.append(f"| `{study}` | `{name}` | {presets} | {len(done)} of {len(rows)} | {wall:.0f} min | {finds or 'see its summary'} |")
     return lines
 
 
