@@ -19,6 +19,11 @@ class BondReader:
                              for (a, b), ok in zip(self.placed.bond_body_ids, self.intact)]
         self._phys = [i.phys if i is not None else None for i in self.interactions]
         self._geom = [i.geom if i is not None else None for i in self.interactions]
+        if self.placed.law != "wire":
+            # a fragile CohFrictPhys bond is elastic about unp: F_n = kn (penetrationDepth - unp),
+            # one float read where normalForce . normal is two vectors
+            self._kn = np.array([p.kn if p is not None else 0.0 for p in self._phys])
+            self._unp = np.array([p.unp if p is not None else 0.0 for p in self._phys])
 
     def state(self):
         return {"intact": self.intact.copy(), "gone": list(self.gone)}
@@ -64,11 +69,13 @@ class BondReader:
         if self.placed.law == "wire":           # WirePhys carries no moments
             rows = [(phys[k].normalForce.dot(geom[k].normal), phys[k].shearForce.norm(), 0.0, 0.0)
                     for k in idx]
-        else:
-            rows = [(phys[k].normalForce.dot(geom[k].normal), phys[k].shearForce.norm(),
-                     phys[k].moment_twist.norm(), phys[k].moment_bending.norm()) for k in idx]
-        a = np.array(rows, dtype=float).reshape(-1, 4)
-        return idx, a[:, 0], a[:, 1], a[:, 2], a[:, 3]
+            a = np.array(rows, dtype=float).reshape(-1, 4)
+            return idx, a[:, 0], a[:, 1], a[:, 2], a[:, 3]
+        ks = idx.tolist()
+        pen = np.fromiter((geom[k].penetrationDepth for k in ks), float, len(ks))
+        rows = [(phys[k].shearForce.norm(), phys[k].moment_twist.norm(), phys[k].moment_bending.norm()) for k in ks]
+        a = np.array(rows, dtype=float).reshape(-1, 3)
+        return idx, self._kn[idx] * (pen - self._unp[idx]), a[:, 0], a[:, 1], a[:, 2]
 
     def read_forces(self):
         """(indices, F_n [N], |F| [N]) of the intact bonds; F_n < 0 in tension. YADE keeps the

@@ -60,6 +60,9 @@ def test_pull_gives_axial_stiffness_times_elongation():
     t = drive(moving, 50, vel=(0, 0, 1e-4))      # along the bond (z)
     f_n = inter.phys.normalForce.dot(inter.geom.normal)
     assert rel_err(-f_n, K_N * AREA * 1e-4 * t) < 1e-6
+    # the breakage check's read (from the penetration depth) gives the same tension
+    _, f_n_read, f_s, m_t, m_b = built.bond_reader.read()
+    assert rel_err(-f_n_read[0], K_N * AREA * 1e-4 * t) < 1e-6 and f_s[0] == m_t[0] == m_b[0] == 0
 
 
 def test_shear_gives_shear_stiffness_times_displacement():
