@@ -256,8 +256,23 @@ def barrier_types_claims(done, expected_n):
 
 
 def cables_claims(done, expected_n):
-    return [Claim("(No trend of SPEC's list is about the Group III load test)", "see fig11_cable_profiles.png",
-                  "not applicable", "none")]
+    """The paper (Section 3.3): "the loaded cable sustains the largest deformation in each loading case"."""
+    text = "The loaded cable sustains the largest deformation in each loading case"
+    rule = "in each run, the cable with the largest out-of-plane displacement is the loaded one"
+    parts, ok = [], []
+    for r in sorted(done, key=lambda r: r["p"]["loaded_cable"]):
+        disp = {int(k.split("_")[3]): v for k, v in r["m"].items() if k.startswith("max_displacement_cable_")}
+        if not disp:
+            continue
+        largest = max(disp, key=disp.get)
+        loaded = int(r["p"]["loaded_cable"])
+        ok.append(largest == loaded)
+        parts.append(f"cable No. {loaded} loaded: largest No. {largest}, "
+                     + ", ".join(f"No. {c} {1e3 * v:.3g} mm" for c, v in sorted(disp.items())))
+    if not ok:
+        return [Claim(text, "no run with cable profiles", f"{NA}", rule)]
+    verdict = HOLDS if all(ok) else f"{FAILS} ({sum(ok)} of {len(ok)} runs)"
+    return [Claim(text, "; ".join(parts), on_fewer(verdict, len(ok), expected_n), rule)]
 
 
 def drag_law_claims(done, expected_n):

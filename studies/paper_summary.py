@@ -38,7 +38,8 @@ STUDIES_DIR = os.path.join(R.REPO, "studies")
 OUT_DIR = os.path.join(STUDIES_DIR, "paper")
 SCALES = (("paper", "paper.table", "at the paper's geometry (`paper_fast`)"),
           ("study", "params.table", "at the study preset (half scale, `study`)"))
-COMPARED = ("group1_slope", "group2_solid_fraction", "barrier_types", "failure_strength", "failure_stiffness")
+COMPARED = ("group1_slope", "group2_solid_fraction", "barrier_types", "failure_strength", "failure_stiffness",
+            "group3_cables")
 TWINS_DIR = os.path.join(STUDIES_DIR, "accuracy_cost", "kept_fast")
 TWIN_TAGS = ("ff", "ffa", "ffb", "ffc")
 PAPER_TWINS = ("paper_twins", "group1_slope", "paper.table", "g1p_theta35")   # twins, their original
@@ -51,6 +52,9 @@ README_MARKS = ("<!-- studies table: /usr/bin/python3 -m studies.paper_summary -
 # The reading of a difference, where the runs give one (the analysis behind it is in the
 # closing notes of issue 15); keyed by the claim's text.
 WHY = {
+    "The loaded cable sustains the largest deformation in each loading case":
+        "not run on the paper's mesh (d1 0.02 m, d2 0.04 m: about 90,000 nodes here, hours a cable); "
+        "the study preset's coarser mesh (0.1 m x 0.2 m) carries the same cables and loads",
     "Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)":
         "the net's free top edge sags under the flow (at mid-span from 1.065 m to about 0.7 m on "
         "Barrier I) and a third of the grains pass over it to the channel's end; those that stay "
@@ -62,7 +66,7 @@ WHY = {
 def rows_of(study, table_name):
     """(rows, done, missing) of one study's table at one scale ([], [], []: no such table)."""
     study_dir = os.path.join(STUDIES_DIR, study)
-    table = os.path.join(study_dir, table_name)
+    table = R.default_table(study_dir) if table_name == "params.table" else os.path.join(study_dir, table_name)
     if not os.path.isfile(table):
         return [], [], []
     search = [R.folder_for(study_dir, "results", table_name), R.folder_for(study_dir, "kept", table_name)]
@@ -381,9 +385,11 @@ def readme_rows():
     for study in sorted(R.STUDIES):
         study_dir = os.path.join(STUDIES_DIR, study)
         kind = R.STUDIES[study]["kind"]
-        for table in sorted(glob.glob(os.path.join(study_dir, "*.table"))):
-            name = os.path.basename(table)
-            if name == "smoke.table" or kind in ("accuracy_cost", "cables"):
+        default = R.default_table(study_dir)
+        others = sorted(t for t in glob.glob(os.path.join(study_dir, "*.table")) if t != default)
+        for table in [default] + others:
+            name = "params.table" if table == default else os.path.basename(table)
+            if name == "smoke.table" or kind == "accuracy_cost":
                 continue
             rows, done, _ = rows_of(study, name)
             if not done:
@@ -392,7 +398,8 @@ def readme_rows():
             claims = STUDY_KINDS.get(kind).claims(done, len(rows))
             finds = "; ".join(f"{c.text}: {c.verdict}" for c in claims if verdict_word(c.verdict) != "not applicable")
             presets = ", ".join(f"`{x}`" for x in sorted({p["preset"] for _, _, p, _ in rows}))
-            lines.append(f"| `{study}` | `{name}` | {presets} | {len(done)} of {len(rows)} | {wall:.0f} min | {finds or 'see its summary'} |")
+            shown = os.path.relpath(table, R.REPO if "table" in R.STUDIES[study] and table == default else study_dir)
+            lines.append(f"| `{study}` | `{shown}` | {presets} | {len(done)} of {len(rows)} | {wall:.0f} min | {finds or 'see its summary'} |")
     return lines
 
 

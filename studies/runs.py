@@ -262,6 +262,16 @@ def held_fraction(run, m):
     return float((mass[p[:, 0] <= line].sum() + mass[held].sum()) / m["initial_mass_kg"])
 
 
+def cable_metrics(run):
+    """The numbers of one Group III load test: each cable's largest out-of-plane displacement
+    ``max_displacement_cable_<No.>_m`` (|x - x_installed|), and the wall time."""
+    m = {"wall_time_s": run["wall_time_s"]}
+    with h5py.File(run["path"], "r") as f:
+        for name in f.get("cables", {}):
+            m[f"max_displacement_{name}_m"] = float(np.max(np.abs(f["cables"][name]["displacement_x_m"][:])))
+    return m
+
+
 def _max(s, k):
     return float(np.max(s[k])) if k in s and len(s[k]) else np.nan
 

@@ -66,7 +66,7 @@ def load_done(study_dir, table, search):
             missing.append((line, desc, stem))
             continue
         run = R.load_run(path)
-        m = R.metrics(run) if info["kind"] != "cables" else {"wall_time_s": run["wall_time_s"]}
+        m = R.metrics(run) if info["kind"] != "cables" else R.cable_metrics(run)
         done.append(dict(line=line, desc=desc, p=p, stem=stem, path=path, run=run, m=m))
     return rows, done, missing
 

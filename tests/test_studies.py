@@ -305,6 +305,19 @@ def test_growth_then_level(phis, vals, verdict):
     assert ("no run at 55.08 %" in got) == (verdict != "cannot be evaluated" and 0.5508 not in phis)
 
 
+def test_loaded_cable_claim():
+    from studies.claims import cables_claims
+
+    def run(loaded, largest):
+        disp = {f"max_displacement_cable_{c}_m": (0.05 if c == largest else 0.01 * c / 6) for c in range(1, 7)}
+        return {"p": {"loaded_cable": loaded}, "m": disp}
+    assert cables_claims([run(2, 2), run(5, 5)], 2)[0].verdict == "holds"
+    c = cables_claims([run(2, 2), run(5, 4)], 3)[0]
+    assert c.verdict.startswith("does not hold (1 of 2 runs)") and "(on 2 of 3 runs)" in c.verdict
+    assert "largest No. 4" in c.numbers
+    assert cables_claims([], 3)[0].verdict.startswith("cannot be evaluated")
+
+
 # ---------------------------------------------------------------------------------------
 # Group II normalises by F_T = m_T g sin(theta), m_T the grains plus the block's water
 
