@@ -17,6 +17,7 @@ PAPER = {
     "strength_transition_window_MPa": 2.0,      # ... judged within this much
     "strength_transition_stiffness_N_m3": 4e8,  # ... at 400 MN/m
     "retained_percent": {"I": 91.82, "II": 92.24, "III": 96.84},   # phi 23.73 %, H2 1.06 m, 35 deg
+    "fig18_kink_behind_line_m": 0.32,           # Fig. 18: the deformed net's kink behind the line
 }
 THRESHOLD_PHI = PAPER["threshold_solid_fraction"]
 LINEAR_R2_MIN = 0.9      # "about linear": the least-squares fit explains 90 % of the variance

@@ -56,10 +56,16 @@ WHY = {
         "not run on the paper's mesh (d1 0.02 m, d2 0.04 m: about 90,000 nodes here, hours a cable); "
         "the study preset's coarser mesh (0.1 m x 0.2 m) carries the same cables and loads",
     "Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)":
-        "the net's free top edge sags under the flow (at mid-span from 1.065 m to about 0.7 m on "
-        "Barrier I) and a third of the grains pass over it to the channel's end; those that stay "
-        "lie mostly in the net's bulge past the installed line, so SPEC's measure (upstream of the "
-        "line) is far below the held one, and both below the paper's",
+        "at the paper's geometry the net deflects 1.7 to 2.5 times as far as the paper's Fig. 18 "
+        "shows and its free top edge sags to two thirds or three quarters of its height; no bond "
+        "breaks, yet a quarter to a third of the grains pass the barrier and leave at the channel's "
+        "end; those that stay lie mostly in the net's bulge past the installed line, so SPEC's "
+        "measure is far below the held one. The half-scale study preset, whose net "
+        "is relatively four times stiffer (the same wires on half the span and half the load per "
+        "area), deflects about as far as Fig. 18 at full-scale equivalent and holds close to the "
+        "paper's figures: the paper's barrier behaves as a stiffer net than this project's reading "
+        "of its bond stiffness gives at full scale (SPEC, Units), or carried a smaller load; its "
+        "figures do not tell which",
 }
 
 
@@ -154,23 +160,54 @@ def cell(claim, done, n, spreads):
     return f"**{claim.verdict}** — {claim.numbers}" + (f"; {note}" if note else "")
 
 
-def difference(paper_claim, study_claim):
+def difference(paper_claim, study_claim, notes=()):
+    """Whether the two scales' verdicts agree; ``notes``: the scatter notes of the two cells."""
     if paper_claim is None or study_claim is None:
         return "n/a"
     a, b = verdict_word(paper_claim.verdict), verdict_word(study_claim.verdict)
     if NA in (a, b) or "not applicable" in (a, b):
         return "n/a"
-    return "same verdict" if a == b else f"differs: {a} at the paper's geometry, {b} at the study preset"
+    if a == b:
+        return "same verdict"
+    within = any(n and "within the scatter" in n for n in notes)
+    return (f"differs: {a} at the paper's geometry, {b} at the study preset"
+            + ("; a step within the scatter decides it, so one run per case does not tell" if within else ""))
 
 
 def retained_rows():
-    """{barrier: {scale: (SPEC retained, held) [%]}} of the barrier_types rows present."""
+    """{barrier: {scale: (SPEC retained [%], held [%], largest elongation at full scale [m])}} of
+    the barrier_types rows present (a reduced preset's elongation over its length scale)."""
     out = {}
     for scale, table, _ in SCALES:
         _, done, _ = rows_of("barrier_types", table)
         for r in done:
-            out.setdefault(r["p"]["barrier_type"], {})[scale] = (100 * r["m"]["retained_fraction"], 100 * r["m"]["held_fraction"])
+            m = r["m"]
+            out.setdefault(r["p"]["barrier_type"], {})[scale] = (
+                100 * m["retained_fraction"], 100 * m["held_fraction"], m["max_elongation_m"] / length_scale(r["p"]),
+                100 * passed_fraction(r["run"], m), lowest_top_over_installed(r["run"]))
     return out
+
+
+def passed_fraction(run, m):
+    """The grain mass that left the channel (over its end or top) over the initial grain mass."""
+    passed = run["debris"].get("passed_mass_kg", np.zeros(0))
+    return float(passed[-1]) / m["initial_mass_kg"] if len(passed) and m["initial_mass_kg"] else np.nan
+
+
+def lowest_top_over_installed(run):
+    """The net's top edge at its lowest at the end, over its installed height: how far the free
+    edge sagged."""
+    fin = run["final"]
+    if "node_row" not in fin:
+        return np.nan
+    top = np.asarray(fin["node_row"]) == np.max(fin["node_row"])
+    y0 = np.asarray(fin["node_initial_positions_m"], float)[top, 1]
+    return float(np.min(np.asarray(fin["node_positions_m"], float)[top, 1]) / np.max(y0))
+
+
+def length_scale(p):
+    """A row's length scale against the paper's geometry (its preset's ``length_scale``)."""
+    return float(p.get("length_scale", 1.0))
 
 
 def counts_table():
@@ -310,22 +347,26 @@ def render(spreads, which, written, out_dir):
         paper = text
         if text.startswith("Retained mass rises"):
             paper += " (" + ", ".join(f"{t}: {v} %" for t, v in PAPER["retained_percent"].items()) + ")"
+        notes = [scatter_note(text, d, spreads) if c is not None else "" for c, d in ((cp, dp), (cs, ds))]
         out.append(f"| `{study}` | {paper} | {cell(cp, dp, np_, spreads)} | {cell(cs, ds, ns, spreads)} | "
-                   f"{difference(cp, cs)} | {WHY.get(text, '')} |")
+                   f"{difference(cp, cs, notes)} | {WHY.get(text, '')} |")
     out += ["", "## Retained mass, Barriers I-III (phi 23.73 %, H2 1.06 m, 35 deg; Fig. 8b)", "",
             "SPEC's measure counts the grains upstream of the barrier's installed line; \"held\" adds those "
             "past it that the deformed net holds in its bulge (`studies.runs.held_by_net`). Which of the two "
-            "the paper's figures count it does not say (its net bulges 0.32 m past the line at H2 1.48 m, "
-            "Fig. 18): both are shown, the difference taken against the held one.", "",
-            "| barrier | paper [%] | paper geometry: SPEC / held [%] | study preset: SPEC / held [%] | held - paper, paper geometry [points] | why |",
-            "|---|---|---|---|---|---|"]
+            "the paper's figures count it does not say (its Fig. 18 net bulges about 0.32 m past the line): "
+            "both are shown, the difference taken against the held one.", "",
+            "| barrier | paper [%] | paper geometry: SPEC / held [%] | study preset: SPEC / held [%] | held - paper, paper geometry [points] "
+            f"| largest elongation at full scale [m], paper geometry / study preset over its length scale (Fig. 18: about {PAPER['fig18_kink_behind_line_m']} m) "
+            "| passed the barrier, paper geometry / study preset [%] | the top edge's lowest point over its installed height, paper geometry / study preset |",
+            "|---|---|---|---|---|---|---|---|"]
     data = retained_rows()
-    why = WHY["Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)"]
     for t, paper in PAPER["retained_percent"].items():
         d = data.get(t, {})
-        cells = [" / ".join(fmt(x, 3) for x in d[s]) if s in d else "not run yet" for s, _, _ in SCALES]
+        cells = [" / ".join(fmt(x, 3) for x in d[s][:2]) if s in d else "not run yet" for s, _, _ in SCALES]
         diff = f"{d['paper'][1] - paper:+.1f}" if "paper" in d and np.isfinite(d["paper"][1]) else "n/a"
-        out.append(f"| {t} | {paper} | {cells[0]} | {cells[1]} | {diff} | {why if 'paper' in d else ''} |")
+        by = lambda k, digits: " / ".join(fmt(d[s][k], digits) if s in d else "n/a" for s, _, _ in SCALES)  # noqa: E731
+        out.append(f"| {t} | {paper} | {cells[0]} | {cells[1]} | {diff} | {by(2, 3)} | {by(3, 3)} | {by(4, 2)} |")
+    out += ["", "Why: " + WHY["Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)"] + "."]
     lines, cable_lines, _ = counts_table()
     out += ["", "## Table 3's bond counts (H2 = 1.06 m)", "",
             "From the builder (`barrier_builders.barrier_types.report_counts`), which every run's net comes from.",
