@@ -2,7 +2,8 @@
 against bare YADE on the same saved state and step.
 
     /usr/bin/python3 -m bench.paper_profile [--preset paper] [--flow-s 0.3] [--impact-s 1.2]
-                                            [--window-steps 3000]  -> bench/paper_profile_results.json
+                                            [--window-steps 3000] [--repeats 1] [--phases flow impact]
+                                            -> bench/paper_profile_results.json
 
 The 35 deg mixture (phi 0.4983, Barrier I) is run once to ``--flow-s`` and to ``--impact-s``
 (the debris reaches the net at about 0.9 s) and checkpointed at each. Then fresh processes
@@ -12,7 +13,9 @@ exchange) and once with the project's engines and the fluid coupling dead (``bar
 collider, contact laws and integrator on the same bodies, the fluid's last forces held).
 Per run: wall time, particle-steps per second (grains and nodes), each engine's time, and the
 coupling's split of its engine time into gathering the bodies, the exchange (porosity, drag,
-forces) and waiting for the solver."""
+forces) and waiting for the solver. With ``--repeats R`` the four windows of a phase are run R
+times interleaved (the host's speed drifts); the table shows each variant's median window, the
+ratios are the medians over the repeats, with their range."""
 import argparse
 import json
 import math
@@ -99,10 +102,20 @@ def _in_process(threads, call):
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+def median_window(reps):
+    """Per variant, the repeat with the median wall time (its engine split shown in the table)."""
+    out = {}
+    for key in reps[0]:
+        runs = sorted((r[key] for r in reps), key=lambda w: w["wall_s"])
+        out[key] = dict(runs[len(runs) // 2], wall_s_all=[w["wall_s"] for w in runs])
+    return out
+
+
 def markdown(results):
     """The README's table: per phase and thread count, each part's share of the project run's
     wall time, the run's rate, and its cost against bare YADE on the same state."""
     cols = [(phase, threads) for phase in results["phases"] for threads in (1, 2)]
+    reps = max(results["phases"][ph].get("repeats", 1) for ph in results["phases"])
     head = "| part | " + " | ".join(f"{ph}, {th} thread{'s' * (th > 1)}" for ph, th in cols) + " |"
     lines = [head, "|---" * (len(cols) + 1) + "|"]
     runs = [results["phases"][ph][f"project_threads_{th}"] for ph, th in cols]
@@ -116,7 +129,15 @@ def markdown(results):
                      + " | ".join(f"{100 * r['coupling_s'][key] / r['wall_s']:.1f} %" for r in runs) + " |")
     lines.append("| ms per step (project) | " + " | ".join(f"{1e3 * r['wall_s'] / r['steps']:.2f}" for r in runs) + " |")
     lines.append("| ms per step (bare YADE) | " + " | ".join(f"{1e3 * b['wall_s'] / b['steps']:.2f}" for b in bare) + " |")
-    lines.append("| project / bare | " + " | ".join(f"{r['wall_s'] / b['wall_s']:.3f}" for r, b in zip(runs, bare)) + " |")
+    def ratio(ph, th):
+        rows = results["phases"][ph]
+        lo_hi = rows.get(f"ratio_threads_{th}_range")
+        return f"{rows[f'ratio_threads_{th}']:.3f}" + (f" ({lo_hi[0]:.2f}-{lo_hi[1]:.2f})" if lo_hi and rows.get("repeats", 1) > 1 else "")
+    lines.append("| project / bare (median over repeats, range) | " + " | ".join(ratio(ph, th) for ph, th in cols) + " |")
+    if reps > 1:
+        lines.append("| project 1 thread / 2 threads (median over repeats, range) | " + " | ".join(
+            (f"{results['phases'][ph]['project_1_over_2_threads']:.3f} ({results['phases'][ph]['project_1_over_2_threads_range'][0]:.2f}-"
+             f"{results['phases'][ph]['project_1_over_2_threads_range'][1]:.2f})") if th == 1 else "" for ph, th in cols) + " |")
     lines.append("| bare M particle-steps/s | " + " | ".join(f"{b['particle_steps_per_s'] / 1e6:.2f}" for b in bare) + " |")
     return "\n".join(lines)
 
@@ -131,6 +152,8 @@ def main(argv=None):
     ap.add_argument("--states", help="a folder to keep the prepared states in (and reuse them from: "
                                      "the slow part, which need not run on an idle machine)")
     ap.add_argument("--prepare-only", action="store_true")
+    ap.add_argument("--repeats", type=int, default=1, help="interleaved repeats of the four windows of a phase")
+    ap.add_argument("--phases", nargs="*", choices=("flow", "impact"), help="measure only these phases")
     a = ap.parse_args(argv)
     base = a.states or tempfile.mkdtemp(prefix="paper_profile_")
     phases = {"flow": a.flow_s, "impact": a.impact_s}
@@ -142,16 +165,28 @@ def main(argv=None):
     results = {"preset": a.preset, "scene": "35 deg mixture, phi 0.4983, Barrier I",
                "date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count(), "phases": {}}
     for k, (phase, t) in enumerate(phases.items()):
-        rows = {}
+        if a.phases and phase not in a.phases:
+            continue
+        reps = []
+        for _ in range(a.repeats):         # interleaved: the host's speed drifts between windows
+            rep = {}
+            for threads in (1, 2):
+                for variant in ("project", "bare"):
+                    rep[f"{variant}_threads_{threads}"] = _in_process(
+                        threads, f"measure({a.preset!r}, {base!r}, {k}, {variant!r}, {a.window_steps!r})")
+            reps.append(rep)
+        rows = median_window(reps)
         for threads in (1, 2):
-            for variant in ("project", "bare"):
-                rows[f"{variant}_threads_{threads}"] = _in_process(
-                    threads, f"measure({a.preset!r}, {base!r}, {k}, {variant!r}, {a.window_steps!r})")
-            rows[f"ratio_threads_{threads}"] = (rows[f"project_threads_{threads}"]["wall_s"]
-                                                / rows[f"bare_threads_{threads}"]["wall_s"])
+            ratios = sorted(r[f"project_threads_{threads}"]["wall_s"] / r[f"bare_threads_{threads}"]["wall_s"] for r in reps)
+            rows[f"ratio_threads_{threads}"] = ratios[len(ratios) // 2]
+            rows[f"ratio_threads_{threads}_range"] = [ratios[0], ratios[-1]]
+        one_two = sorted(r["project_threads_1"]["wall_s"] / r["project_threads_2"]["wall_s"] for r in reps)
+        rows["project_1_over_2_threads"], rows["project_1_over_2_threads_range"] = one_two[len(one_two) // 2], [one_two[0], one_two[-1]]
+        rows["repeats"] = a.repeats
         results["phases"][phase] = rows
-        print(f"[paper_profile] {phase} (t = {t:g} s): project/bare {rows['ratio_threads_1']:.3f} (1 thread), "
-              f"{rows['ratio_threads_2']:.3f} (2 threads)", flush=True)
+        print(f"[paper_profile] {phase} (t = {t:g} s), {a.repeats} interleaved repeats: project/bare "
+              f"{rows['ratio_threads_1']:.3f} (1 thread), {rows['ratio_threads_2']:.3f} (2 threads); "
+              f"project 1 thread / 2 threads {rows['project_1_over_2_threads']:.3f}", flush=True)
     pathlib.Path(a.out).write_text(json.dumps(results, indent=2))
     print(markdown(results))
 
