@@ -62,3 +62,15 @@ def test_summary_from_the_committed_files(tmp_path):
         assert f"| `{study}` |" in md
     assert "| I | single wire | 2,305 | 2,305 |" in md          # Table 3, from the builder
     assert all(os.path.isfile(p) for p in written)
+
+
+def test_top_edge_sag_and_passed_mass():
+    import numpy as np
+    rows = np.repeat([0, 1, 2], 3)
+    p0 = np.column_stack([np.zeros(9), rows * 0.5, np.tile([0.0, 0.6, 1.2], 3)])
+    p = p0.copy()
+    p[rows == 2, 1] = [1.0, 0.7, 1.0]                     # the top row's middle node sags to 0.7 m
+    run = {"final": {"node_row": rows, "node_positions_m": p, "node_initial_positions_m": p0},
+           "debris": {"passed_mass_kg": np.array([0.0, 10.0, 25.0])}}
+    assert P.lowest_top_over_installed(run) == pytest.approx(0.7)
+    assert P.passed_fraction(run, {"initial_mass_kg": 100.0}) == pytest.approx(0.25)
