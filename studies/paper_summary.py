@@ -45,6 +45,15 @@ TWIN_TAGS = ("ff", "ffa", "ffb", "ffc")
 PAPER_TWINS = ("paper_twins", "group1_slope", "paper.table", "g1p_theta35")   # twins, their original
 DRAG_STUDY, DRAG_BASELINE = "drag_law", ("group1_slope", "paper.table", "g1p_theta35")
 DRAG_LAWS_COMPARED = ("koch_hill", "di_felice", "koch_hill_eq9_model_a")
+# A table at the paper's geometry at other numerics that stands in while a study's paper.table
+# has no finished row: (table, what it is).
+PAPER_STAND_INS = {"failure_strength": ("design.table", "the `design` preset, 4.5 s")}
+# The similarity check (issue 15): one study at full scale, at half scale, and at half scale
+# with the net similarity (bond stiffness and strength per area x the length scale).
+SIMILARITY_STUDY = "failure_strength"
+SIMILARITY_SETS = (("full scale (`design.table`)", "design.table"),
+                   ("half scale (`params.table`)", "params.table"),
+                   ("half scale, net similarity (`similarity.table`)", "similarity.table"))
 README = os.path.join(R.REPO, "README.md")
 README_MARKS = ("<!-- studies table: /usr/bin/python3 -m studies.paper_summary --readme -->",
                 "<!-- end of the studies table -->")
@@ -55,6 +64,14 @@ WHY = {
     "The loaded cable sustains the largest deformation in each loading case":
         "not run on the paper's mesh (d1 0.02 m, d2 0.04 m: about 90,000 nodes here, hours a cable); "
         "the study preset's coarser mesh (0.1 m x 0.2 m) carries the same cables and loads",
+    "Breakage disappears above a bond strength of about 19 MPa at 400 MN/m stiffness":
+        "at the paper's geometry the largest bond stress stays 30 % below the paper's 19 MPa "
+        "(utilisation 0.71 there), so breakage stops 3-6 MPa lower; a net that deflects less "
+        "under the same load carries more tension (a membrane's tension goes as load x span^2 "
+        "over its sag), so this points the same way as the retained mass: the paper's net "
+        "behaves stiffer than this project's full-scale reading of its bond stiffness. At half "
+        "scale without the net similarity the bonds carry about a quarter of the full-scale "
+        "stress and none breaks",
     "Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)":
         "at the paper's geometry the net deflects 1.7 to 2.5 times as far as the paper's Fig. 18 "
         "shows and its free top edge sags to two thirds or three quarters of its height; no bond "
@@ -77,6 +94,25 @@ def rows_of(study, table_name):
         return [], [], []
     search = [R.folder_for(study_dir, "results", table_name), R.folder_for(study_dir, "kept", table_name)]
     return load_done(study_dir, table, search)
+
+
+def paper_scale_rows(study):
+    """(rows, done, note) at the paper's geometry: the study's paper.table, or while none of its
+    rows has finished its stand-in (PAPER_STAND_INS), named in ``note``."""
+    rows, done, _ = rows_of(study, "paper.table")
+    if not done and study in PAPER_STAND_INS:
+        table, what = PAPER_STAND_INS[study]
+        alt_rows, alt_done, _ = rows_of(study, table)
+        if alt_done:
+            return alt_rows, alt_done, f"`{table}`: {what}"
+    return rows, done, ""
+
+
+def scale_rows(study, scale, table):
+    if scale == "paper":
+        return paper_scale_rows(study)
+    rows, done, _ = rows_of(study, table)
+    return rows, done, ""
 
 
 def twin_spreads():
@@ -136,28 +172,31 @@ def verdict_word(verdict):
 
 
 def claim_rows(spreads):
-    """[(study, claim text, {scale: (Claim or None, done, n rows)})], claims matched by text."""
+    """[(study, claim text, {scale: (Claim or None, done, n rows, table note)})], claims matched
+    by text."""
     out = []
     for study in COMPARED:
         kind = STUDY_KINDS.get(R.STUDIES[study]["kind"])
         per_scale = {}
         for scale, table, _ in SCALES:
-            rows, done, _ = rows_of(study, table)
+            rows, done, note = scale_rows(study, scale, table)
             claims = kind.claims(done, len(rows)) if rows else []
-            per_scale[scale] = (rows, done, {c.text: c for c in claims})
-        texts = list(dict.fromkeys(t for _, _, cs in per_scale.values() for t in cs))
+            per_scale[scale] = (rows, done, {c.text: c for c in claims}, note)
+        texts = list(dict.fromkeys(t for _, _, cs, _ in per_scale.values() for t in cs))
         for t in texts:
-            out.append((study, t, {s: (cs.get(t), done, len(rows)) for s, (rows, done, cs) in per_scale.items()}))
+            out.append((study, t, {s: (cs.get(t), done, len(rows), note)
+                                   for s, (rows, done, cs, note) in per_scale.items()}))
     return out
 
 
-def cell(claim, done, n, spreads):
+def cell(claim, done, n, spreads, note=""):
     if claim is None or not n:
         return "not run at this scale"
     if not done:
         return f"not run yet (0 of {n} rows)"
-    note = scatter_note(claim.text, done, spreads)
-    return f"**{claim.verdict}** — {claim.numbers}" + (f"; {note}" if note else "")
+    scatter = scatter_note(claim.text, done, spreads)
+    return ((f"({note}) " if note else "") + f"**{claim.verdict}** — {claim.numbers}"
+            + (f"; {scatter}" if scatter else ""))
 
 
 def difference(paper_claim, study_claim, notes=()):
@@ -222,6 +261,45 @@ def counts_table():
     return lines, cable_lines, table
 
 
+def similarity_section():
+    """The similarity check's lines: per strength, each set's broken bonds and largest
+    utilisation, then each set's verdict on the strength claim."""
+    kind = STUDY_KINDS.get(R.STUDIES[SIMILARITY_STUDY]["kind"])
+    sets = []
+    for label, table in SIMILARITY_SETS:
+        rows, done, _ = rows_of(SIMILARITY_STUDY, table)
+        sets.append((label, rows, {r["p"]["bond_strength_Pa"]: r for r in done}, kind.claims(done, len(rows)) if done else []))
+    strengths = sorted({s for _, _, by, _ in sets for s in by})
+    out = ["| bond strength [MPa] | " + " | ".join(f"{label}: broken bonds, largest utilisation" for label, *_ in sets) + " |",
+           "|---|" + "---|" * len(sets)]
+    for s in strengths:
+        cells = [f"{by[s]['m']['broken_bonds']}, {fmt(by[s]['m'].get('max_utilisation', np.nan), 2)}" if s in by else "not run"
+                 for _, _, by, _ in sets]
+        out.append(f"| {s / 1e6:g} | " + " | ".join(cells) + " |")
+    out.append("")
+    for label, rows, by, claims in sets:
+        verdict = claims[0].verdict if claims else f"not run yet (0 of {len(rows)} rows)"
+        out.append(f"- {label}: {verdict}")
+    full = sets[0][2]
+    for label, _, by, _ in sets[1:]:
+        ratios = utilisation_ratios(full, by)
+        if ratios:
+            out.append(f"- largest utilisation, {label} over full scale, where neither broke: "
+                       + ", ".join(f"{s / 1e6:g} MPa {x:.2f}" for s, x in ratios))
+    return out
+
+
+def utilisation_ratios(full, reduced):
+    """[(strength, reduced / full largest utilisation)] at the strengths both ran without a
+    broken bond (a broken net's utilisation is 1 by definition)."""
+    out = []
+    for s in sorted(set(full) & set(reduced)):
+        a, b = full[s]["m"], reduced[s]["m"]
+        if a["broken_bonds"] == 0 and b["broken_bonds"] == 0 and a.get("max_utilisation", 0) > 0:
+            out.append((s, b.get("max_utilisation", np.nan) / a["max_utilisation"]))
+    return out
+
+
 def drag_runs():
     """[(law, run dict)] of the drag-law comparison: the drag_law study's rows and the Koch-Hill
     baseline (group1_slope's 35 deg paper-scale row, the same parameters)."""
@@ -282,10 +360,11 @@ def fig_trends(out_dir, written):
             if rs:
                 axes[1].plot([100 * r["p"]["solid_fraction"] for r in rs], [r["m"]["peak_impact_N"] / r["m"]["F_T_N"] for r in rs],
                              style, mfc="none" if fluid == "dry" else None, label=f"{fluid}, {scale}")
-        _, done, _ = rows_of("failure_strength", table)
+        _, done, note = scale_rows("failure_strength", scale, table)
         rs = sorted(done, key=lambda r: r["p"]["bond_strength_Pa"])
         if rs:
-            axes[2].plot([r["p"]["bond_strength_Pa"] / 1e6 for r in rs], [r["m"]["broken_bonds"] for r in rs], style, label=scale)
+            axes[2].plot([r["p"]["bond_strength_Pa"] / 1e6 for r in rs], [r["m"]["broken_bonds"] for r in rs], style,
+                         label=f"{scale} ({rs[0]['p']['preset']})")
     axes[0].set_xlabel("slope [deg]"), axes[0].set_ylabel("impact force / F_T [-]")
     axes[0].set_title("Group I: force against slope (cf. Fig. 5)", fontsize=10)
     axes[1].axvline(100 * PAPER["threshold_solid_fraction"], color="0.5", ls=":", label="paper's threshold")
@@ -343,12 +422,12 @@ def render(spreads, which, written, out_dir):
             "| study | the paper | ours at the paper's geometry | ours at the study preset | difference | why |",
             "|---|---|---|---|---|---|"]
     for study, text, per in claim_rows(spreads):
-        (cp, dp, np_), (cs, ds, ns) = per["paper"], per["study"]
+        (cp, dp, np_, note_p), (cs, ds, ns, note_s) = per["paper"], per["study"]
         paper = text
         if text.startswith("Retained mass rises"):
             paper += " (" + ", ".join(f"{t}: {v} %" for t, v in PAPER["retained_percent"].items()) + ")"
         notes = [scatter_note(text, d, spreads) if c is not None else "" for c, d in ((cp, dp), (cs, ds))]
-        out.append(f"| `{study}` | {paper} | {cell(cp, dp, np_, spreads)} | {cell(cs, ds, ns, spreads)} | "
+        out.append(f"| `{study}` | {paper} | {cell(cp, dp, np_, spreads, note_p)} | {cell(cs, ds, ns, spreads, note_s)} | "
                    f"{difference(cp, cs, notes)} | {WHY.get(text, '')} |")
     out += ["", "## Retained mass, Barriers I-III (phi 23.73 %, H2 1.06 m, 35 deg; Fig. 8b)", "",
             "SPEC's measure counts the grains upstream of the barrier's installed line; \"held\" adds those "
@@ -394,10 +473,18 @@ def render(spreads, which, written, out_dir):
     if missing:
         out += ["", f"Not run yet: {', '.join(missing)} (`studies/run_study.sh drag_law`; Koch-Hill is "
                 "`group1_slope/paper.table`'s 35 deg row)."]
+    out += ["", "## Similarity at half scale (failure strength, 35 deg, phi 49.83 %, Barrier I, 400 MN/m)", "",
+            "At length scale 1/2 with the grain sizes kept, the debris' load per net area halves while the "
+            "same wires span half the distance: the net is relatively four times stiffer and its bonds "
+            "carry a quarter of the full-scale stress. `net_similarity True` scales each bond's stiffness "
+            "and strength per area by the length scale (sim/debris_impact.py's docstring), so that the "
+            "net's deflection over span and its utilisation are those of full scale. The three sets run "
+            "the same case (the full-scale rows at the `design` preset, 4.5 s; the half-scale ones at the "
+            "`study` preset, 3 s):", ""] + similarity_section()
     spent = cost_of_runs()
     out += ["", "## What the runs behind this cost", "",
-            "| scale | runs | wall time summed [h] | YADE CPU summed [h] |", "|---|---|---|---|"]
-    out += [f"| {scale} | {n} | {w / 3600:.2f} | {c / 3600:.2f} |" for scale, (n, w, c) in spent.items()]
+            "| preset | runs | wall time summed [h] | YADE CPU summed [h] |", "|---|---|---|---|"]
+    out += [f"| `{preset}` | {n} | {w / 3600:.2f} | {c / 3600:.2f} |" for preset, (n, w, c) in spent.items()]
     out += ["", "Each row ran with one OpenMP thread and its solver beside it, two rows at once on 2 cores; "
             "the solver's CPU is not in the YADE column.", "", "## Figures", ""]
     out += [f"- `{rel(p)}`" for p in written]
@@ -405,15 +492,21 @@ def render(spreads, which, written, out_dir):
 
 
 def cost_of_runs():
-    out = {}
-    for scale, table, _ in SCALES:
-        n = w = c = 0
-        for study in COMPARED + (DRAG_STUDY,):
-            _, done, _ = rows_of(study, table)
-            n += len(done)
-            w += sum(r["run"]["wall_time_s"] for r in done if np.isfinite(r["run"]["wall_time_s"]))
-            c += sum(r["run"]["cpu_time_s"] for r in done if np.isfinite(r["run"]["cpu_time_s"]))
-        out[scale] = (n, w, c)
+    """{preset: (runs, wall s, YADE CPU s)} over every table of the compared studies (smoke
+    tables aside), each file counted once."""
+    out, seen = {}, set()
+    for study in COMPARED + (DRAG_STUDY, PAPER_TWINS[0]):
+        for table in sorted(glob.glob(os.path.join(STUDIES_DIR, study, "*.table"))):
+            name = os.path.basename(table)
+            if name == "smoke.table":
+                continue
+            for r in rows_of(study, name)[1]:
+                if r["stem"] in seen:
+                    continue
+                seen.add(r["stem"])
+                n, w, c = out.get(r["p"]["preset"], (0, 0.0, 0.0))
+                wall, cpu = r["run"]["wall_time_s"], r["run"]["cpu_time_s"]
+                out[r["p"]["preset"]] = (n + 1, w + (wall if np.isfinite(wall) else 0.0), c + (cpu if np.isfinite(cpu) else 0.0))
     return out
 
 

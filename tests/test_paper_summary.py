@@ -74,3 +74,26 @@ def test_top_edge_sag_and_passed_mass():
            "debris": {"passed_mass_kg": np.array([0.0, 10.0, 25.0])}}
     assert P.lowest_top_over_installed(run) == pytest.approx(0.7)
     assert P.passed_fraction(run, {"initial_mass_kg": 100.0}) == pytest.approx(0.25)
+
+
+def _strength_run(strength_mpa, broken, utilisation, preset="design"):
+    return {"p": {"bond_strength_Pa": strength_mpa * 1e6, "preset": preset},
+            "m": {"broken_bonds": broken, "max_utilisation": utilisation}}
+
+
+def test_utilisation_ratios_only_where_neither_broke():
+    full = {s * 1e6: _strength_run(s, b, u) for s, b, u in ((13, 51, 1.0), (16, 0, 0.8), (19, 0, 0.5))}
+    half = {s * 1e6: _strength_run(s, b, u) for s, b, u in ((13, 0, 0.9), (16, 0, 0.6), (25, 0, 0.3))}
+    assert P.utilisation_ratios(full, half) == [(16e6, pytest.approx(0.75))]
+
+
+def test_paper_scale_stand_in_only_while_paper_table_has_no_run(monkeypatch):
+    tables = {"paper.table": [], "design.table": [_strength_run(13, 51, 1.0)]}
+    monkeypatch.setattr(P, "rows_of", lambda study, table: (["row"], list(tables[table]), []))
+    rows, done, note = P.paper_scale_rows("failure_strength")
+    assert len(done) == 1 and "design.table" in note
+    tables["paper.table"] = [_strength_run(13, 0, 0.9, "paper_fast")]
+    rows, done, note = P.paper_scale_rows("failure_strength")
+    assert done[0]["p"]["preset"] == "paper_fast" and note == ""
+    rows, done, note = P.paper_scale_rows("group1_slope")    # no stand-in named for it
+    assert note == ""
