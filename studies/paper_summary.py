@@ -261,6 +261,25 @@ def counts_table():
     return lines, cable_lines, table
 
 
+def drag_advice(ran):
+    """Which law a designer should use, from the laws' coefficients in the debris' regime;
+    ``ran``: the laws whose 35 deg run is present."""
+    dense = drag_cd("di_felice", 0.4983, 1e4) / drag_cd("koch_hill", 0.4983, 1e4)
+    dilute = drag_cd("koch_hill", 0.0, 1e5) / drag_cd("di_felice", 0.0, 1e5)
+    return ("Which law: Di Felice's. Its single-sphere coefficient (Dallavalle's, a sphere's Cd into "
+            "Newton's regime) and its crowding exponent, fitted to experiments up to Re_p 1e4, reach "
+            "the debris' regime; Koch-Hill's inertial term was fitted to simulations at moderate "
+            "Re_p (SPEC, Regime) and, carried to 1e4-1e5, gives a lone grain "
+            f"{dilute:.1f} times the drag of a sphere there (the water ahead of the front, the "
+            "dilute spray over it). Inside the debris body (eps_p 0.5) the two agree to "
+            f"{100 * abs(dense - 1):.0f} %, so a case whose force comes from the dense body changes "
+            "little between them; the paper's literal Eq. 9 halves the drag there, for no physical "
+            "reason (SPEC: it is the model-A coefficient used in a model-B solver), and is kept only "
+            "to show that effect. "
+            + ("The runs above show what each gives on the 35 deg case." if set(DRAG_LAWS_COMPARED) <= set(ran) else
+               "Whether the 35 deg case bears this out the drag_law study's runs will show (not all have run)."))
+
+
 def similarity_section():
     """The similarity check's lines: per strength, each set's broken bonds and largest
     utilisation, then each set's verdict on the strength claim."""
@@ -473,6 +492,7 @@ def render(spreads, which, written, out_dir):
     if missing:
         out += ["", f"Not run yet: {', '.join(missing)} (`studies/run_study.sh drag_law`; Koch-Hill is "
                 "`group1_slope/paper.table`'s 35 deg row)."]
+    out += ["", drag_advice(have)]
     out += ["", "## Similarity at half scale (failure strength, 35 deg, phi 49.83 %, Barrier I, 400 MN/m)", "",
             "At length scale 1/2 with the grain sizes kept, the debris' load per net area halves while the "
             "same wires span half the distance: the net is relatively four times stiffer and its bonds "

@@ -97,3 +97,11 @@ def test_paper_scale_stand_in_only_while_paper_table_has_no_run(monkeypatch):
     assert done[0]["p"]["preset"] == "paper_fast" and note == ""
     rows, done, note = P.paper_scale_rows("group1_slope")    # no stand-in named for it
     assert note == ""
+
+
+def test_drag_advice_numbers_from_closed_forms():
+    # lone grain at Re 1e5: Koch-Hill 24/Re + 12 (0.0673 + 0.0232), Di Felice (0.63 + 4.8/sqrt(Re))^2
+    ratio = (24 / 1e5 + 12 * (0.0673 + 0.0232)) / (0.63 + 4.8 / math.sqrt(1e5)) ** 2
+    text = P.drag_advice({"koch_hill"})
+    assert f"{ratio:.1f} times the drag of a sphere" in text and "not all have run" in text
+    assert "The runs above" in P.drag_advice(set(P.DRAG_LAWS_COMPARED))
