@@ -250,9 +250,11 @@ def test_group1_smoke_pipeline(group1_smoke, tmp_path):
     for line, desc, p, stem in rows:
         assert desc in md and f"{stem}.h5" in md
     assert "Peak impact force grows with slope angle" in md and "Missing runs" not in md
-    # the full table against the same folder: every quick run is listed as missing
+    # a four-row table whose files are nowhere (its tag names no kept run): every row is listed as missing
     from studies.summarize import summarize
-    res = summarize(study, str(tmp_path / "full"), extra_dirs=[str(results)])
+    absent = tmp_path / "absent.table"
+    absent.write_text(open(os.path.join(study, "params.table")).read().replace("'_g1'", "'_g1_absent'"))
+    res = summarize(study, str(tmp_path / "full"), table=str(absent), extra_dirs=[str(results)])
     assert len(res["missing"]) == 4 and "Missing runs" in open(res["summary"]).read()
 
 
