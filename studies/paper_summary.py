@@ -190,10 +190,12 @@ def claim_rows(spreads):
 
 
 def cell(claim, done, n, spreads, note=""):
-    if claim is None or not n:
+    if not n:
         return "not run at this scale"
     if not done:
         return f"not run yet (0 of {n} rows)"
+    if claim is None:
+        return f"not told by these runs ({len(done)} of {n} rows)"
     scatter = scatter_note(claim.text, done, spreads)
     return ((f"({note}) " if note else "") + f"**{claim.verdict}** — {claim.numbers}"
             + (f"; {scatter}" if scatter else ""))

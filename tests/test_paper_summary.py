@@ -105,3 +105,9 @@ def test_drag_advice_numbers_from_closed_forms():
     text = P.drag_advice({"koch_hill"})
     assert f"{ratio:.1f} times the drag of a sphere" in text and "not all have run" in text
     assert "The runs above" in P.drag_advice(set(P.DRAG_LAWS_COMPARED))
+
+
+def test_cell_says_why_a_claim_has_no_verdict():
+    assert P.cell(None, [], 0, {}) == "not run at this scale"
+    assert P.cell(None, [], 6, {}) == "not run yet (0 of 6 rows)"
+    assert P.cell(None, [{"p": {}, "m": {}}], 6, {}) == "not told by these runs (1 of 6 rows)"
