@@ -3,6 +3,7 @@
     make bench        (or /usr/bin/python3 -m bench.run_all [--skip NAME ...])
 
 - dem_overhead: the dry pipeline against bare YADE, interleaved repeats, 1 and 2 threads;
+- contention: two 1-thread jobs at once against one alone and one 2-thread job (bare YADE);
 - engine_parts: the breakage check's and each reporter's time, part by part (dry quick scene);
 - cost_model: sim.cost's rates fitted on whole runs of small presets, checked on larger ones;
 - quiet_bed: a settled bed's pore pressure and alpha under still water, every porosity method;
@@ -69,6 +70,7 @@ def demo():
 
 PARTS = {
     "dem_overhead": lambda: (_module("dem_overhead"), json.loads((BENCH / "dem_overhead_results.json").read_text()))[1],
+    "contention": lambda: (_module("contention"), json.loads((BENCH / "contention_results.json").read_text()))[1],
     "engine_parts": lambda: (_module("engine_parts"), json.loads((BENCH / "engine_parts_results.json").read_text()))[1],
     "cost_model": lambda: (_module("cost_model", "--only", *COST_RUNS),
                            json.loads((BENCH / "cost_model_results.json").read_text()))[1],
