@@ -232,26 +232,26 @@ def cap_weights(mesh, positions_m, radii_m):
     span = (mesh.ijk_of(pi + ri[:, None]) - lo).max(axis=1) + 1
     origin, size = np.array(mesh.origin_m), np.array(mesh.cell_size_m)
     n_xyz = np.array(mesh.n_cells_xyz)
+    nx, ny, _ = mesh.n_cells_xyz
+    base = mesh.flat_index(lo)
     rows_p, rows_c, rows_w = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)], [np.zeros(0)]
     for m in np.unique(span):
         g = np.flatnonzero(span == m)
-        k = np.arange(int(m))
-        ijk = lo[g, None, :] + k[None, :, None]                        # (G, m, 3) slab indices
+        k = np.arange(int(m) + 1)
+        faces = lo[g, None, :] + k[None, :, None]                      # (G, m + 1, 3) slab faces
         # the mesh's outer faces move to infinity: the part of a sphere pressed into a wall
         # stays in the boundary cell
-        lower = np.where(ijk <= 0, -np.inf, origin + ijk * size)
-        upper = np.where(ijk >= n_xyz - 1, np.inf, origin + (ijk + 1) * size)
-        centre, radius = pi[g, None, :], ri[g, None, None]
-        share = (_ball_marginal((upper - centre) / radius)
-                 - _ball_marginal((lower - centre) / radius))        # (G, m, 3)
-        share[ijk > n_xyz - 1] = 0.0                                  # past the last cell
+        x = np.where(faces <= 0, -np.inf, np.where(faces >= n_xyz, np.inf, origin + faces * size))
+        below = _ball_marginal((x - pi[g, None, :]) / ri[g, None, None])
+        share = np.diff(below, axis=1)                                 # (G, m, 3)
+        share[faces[:, 1:] > n_xyz] = 0.0                              # past the last cell
         w = (share[:, :, None, None, 0] * share[:, None, :, None, 1]
              * share[:, None, None, :, 2]).reshape(len(g), -1)         # (G, m^3), z fastest
-        a, b, c = np.meshgrid(k, k, k, indexing="ij")
-        local = np.column_stack([a.ravel(), b.ravel(), c.ravel()])     # offsets in w's order
+        a, b, c = np.meshgrid(k[:-1], k[:-1], k[:-1], indexing="ij")
+        offset = (a + nx * (b + ny * c)).ravel()                       # flat offsets in w's order
         row, loc = np.nonzero(w > 0.0)
         rows_p.append(idx[g[row]])
-        rows_c.append(mesh.flat_index(lo[g[row]] + local[loc]))
+        rows_c.append(base[g[row]] + offset[loc])
         rows_w.append(w[row, loc])
     part = np.concatenate(rows_p)
     order = np.argsort(part, kind="stable")
