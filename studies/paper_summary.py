@@ -282,6 +282,34 @@ def drag_advice(ran):
                "Whether the 35 deg case bears this out the drag_law study's runs will show (not all have run)."))
 
 
+DRAG_MEASURES = (("peak_impact_N", "peak force"), ("stationary_impact_N", "stationary force"),
+                 ("retained_fraction", "retained (SPEC)"), ("held_fraction", "held by the net"))
+
+
+def drag_effects(runs, spreads):
+    """One line per law run beside Koch-Hill: each measure's change against the Koch-Hill run,
+    the force changes set against the twins' spread ((max - min) / mean) of the same measure."""
+    by_law = dict(runs)
+    if "koch_hill" not in by_law:
+        return []
+    base = by_law["koch_hill"]["m"]
+    out = []
+    for law, r in runs:
+        if law == "koch_hill":
+            continue
+        parts = []
+        for key, label in DRAG_MEASURES:
+            a, b = float(base[key]), float(r["m"][key])
+            change = (b - a) / a if a else np.nan
+            note = ""
+            if key in spreads and key.endswith("_N") and np.isfinite(change):
+                note = (" (beyond" if abs(change) > spreads[key] else " (within") + \
+                        f" the twins' spread {100 * spreads[key]:.0f} %)"
+            parts.append(f"{label} {100 * change:+.1f} %{note}")
+        out.append(f"- {law} against koch_hill: " + ", ".join(parts))
+    return out
+
+
 def similarity_section():
     """The similarity check's lines: per strength, each set's broken bonds and largest
     utilisation, then each set's verdict on the strength claim."""
@@ -494,6 +522,9 @@ def render(spreads, which, written, out_dir):
     if missing:
         out += ["", f"Not run yet: {', '.join(missing)} (`studies/run_study.sh drag_law`; Koch-Hill is "
                 "`group1_slope/paper.table`'s 35 deg row)."]
+    effects = drag_effects(runs, spreads)
+    if effects:
+        out += [""] + effects
     out += ["", drag_advice(have)]
     out += ["", "## Similarity at half scale (failure strength, 35 deg, phi 49.83 %, Barrier I, 400 MN/m)", "",
             "At length scale 1/2 with the grain sizes kept, the debris' load per net area halves while the "

@@ -111,3 +111,17 @@ def test_cell_says_why_a_claim_has_no_verdict():
     assert P.cell(None, [], 0, {}) == "not run at this scale"
     assert P.cell(None, [], 6, {}) == "not run yet (0 of 6 rows)"
     assert P.cell(None, [{"p": {}, "m": {}}], 6, {}) == "not told by these runs (1 of 6 rows)"
+
+
+def test_drag_effects_against_koch_hill_and_the_spread():
+    """Each law's change against the Koch-Hill run, forces judged against the twins' spread."""
+    m = lambda peak, stat, ret, held: dict(peak_impact_N=peak, stationary_impact_N=stat,  # noqa: E731
+                                           retained_fraction=ret, held_fraction=held)
+    runs = [("koch_hill", {"m": m(20000.0, 18000.0, 0.40, 0.70)}),
+            ("di_felice", {"m": m(15000.0, 17100.0, 0.42, 0.63)})]
+    lines = P.drag_effects(runs, {"peak_impact_N": 0.10, "stationary_impact_N": 0.10})
+    assert len(lines) == 1 and lines[0].startswith("- di_felice against koch_hill")
+    assert "peak force -25.0 % (beyond the twins' spread 10 %)" in lines[0]
+    assert "stationary force -5.0 % (within the twins' spread 10 %)" in lines[0]
+    assert "retained (SPEC) +5.0 %" in lines[0] and "held by the net -10.0 %" in lines[0]
+    assert P.drag_effects(runs[1:], {}) == []       # nothing to compare with
