@@ -194,6 +194,8 @@ def main():
                   f"{' (calibration)' if c['calibration'] else ''}")
     old = json.loads(RATES_PATH.read_text()) if RATES_PATH.exists() else {"threads": {}}
     rates_file["threads"] = {**old["threads"], **rates_file["threads"]}
+    if "rows_beside" in old:       # bench/row_costs.py's, kept until it is rerun
+        rates_file["rows_beside"] = old["rows_beside"]
     RATES_PATH.write_text(json.dumps(rates_file, indent=2) + "\n")
 
 

@@ -6,6 +6,7 @@
 - contention: two 1-thread jobs at once against one alone and one 2-thread job (bare YADE);
 - engine_parts: the breakage check's and each reporter's time, part by part (dry quick scene);
 - cost_model: sim.cost's rates fitted on whole runs of small presets, checked on larger ones;
+- row_costs: the kept study rows' wall times (run two at once) against their scene run alone;
 - quiet_bed: a settled bed's pore pressure and alpha under still water, every porosity method;
 - paper_profile: where a paper-scale coupled run's time goes, flow and impact, against bare YADE;
 - step_bounds: which contact or the net bounds the step at the paper's scale;
@@ -74,6 +75,7 @@ PARTS = {
     "engine_parts": lambda: (_module("engine_parts"), json.loads((BENCH / "engine_parts_results.json").read_text()))[1],
     "cost_model": lambda: (_module("cost_model", "--only", *COST_RUNS),
                            json.loads((BENCH / "cost_model_results.json").read_text()))[1],
+    "row_costs": lambda: (_module("row_costs"), json.loads((BENCH / "row_costs_results.json").read_text())["groups"])[1],
     "quiet_bed": lambda: (_module("quiet_bed"), json.loads((BENCH / "quiet_bed_results.json").read_text()))[1],
     "paper_profile": lambda: (_module("paper_profile"), json.loads((BENCH / "paper_profile_results.json").read_text()))[1],
     "step_bounds": lambda: (_module("step_bounds"), json.loads((BENCH / "step_bounds_results.json").read_text()))[1],

@@ -81,6 +81,11 @@ def describe_cost(steps, grains, bonds, exchanges=0, cells=0, n_threads=None):
         return f"no cost estimate: no rates measured for {n} thread(s) (/usr/bin/python3 -m bench.cost_model)"
     wall = predicted_wall_s(measured["threads"][str(n)], steps=steps, grains=grains, bonds=bonds,
                             exchanges=exchanges, cells=cells)
-    return (f"expected about {math.ceil(wall / 60)} min on {n} thread(s) at the rates measured on "
+    text = (f"expected about {math.ceil(wall / 60)} min on {n} thread(s) at the rates measured on "
             f"{measured['machine']} ({measured['date']}; bare YADE {measured['bare_M_particle_steps_s']:.2g} M "
-            f"particle-steps/s there)")
+            f"particle-steps/s there), alone")
+    beside = measured.get("rows_beside")
+    if beside:
+        text += (f"; whole study rows run two at once took {beside['median']:.1f}x their scene's run alone "
+                 f"(median of {beside['n']}, {beside['min']:.1f}-{beside['max']:.1f}x; bench/row_costs.py)")
+    return text

@@ -5,6 +5,7 @@ import signal
 import time
 
 from .clock import cpu_s
+from .cost import threads
 from .params import max_steps
 
 
@@ -150,6 +151,7 @@ def run(built, end_time_s=None, progress=True):
         built.writer.set_attr("wall_time_s", wall)
         built.writer.set_attr("cpu_time_s", cpu)
         built.writer.set_attr("steps", O.iter)
+        built.writer.set_attr("omp_threads", threads())
         built.writer.set_attr("static_reached", built.static_reached)
         built.writer.close()
     return wall
