@@ -2,11 +2,13 @@
 against bare YADE on the same saved state and step.
 
     /usr/bin/python3 -m bench.paper_profile [--preset paper] [--flow-s 0.3] [--impact-s 1.2]
-                                            [--window-steps 3000] [--repeats 1] [--phases flow impact]
+                                            [--deposit-s 5.0] [--window-steps 3000] [--repeats 1]
+                                            [--phases flow impact deposit]
                                             -> bench/paper_profile_results.json
 
-The 35 deg mixture (phi 0.4983, Barrier I) is run once to ``--flow-s`` and to ``--impact-s``
-(the debris reaches the net at about 0.9 s) and checkpointed at each. Then fresh processes
+The 35 deg mixture (phi 0.4983, Barrier I) is run once to ``--flow-s``, ``--impact-s`` (the
+debris reaches the net at about 0.9 s) and ``--deposit-s`` (the grains at rest against the net,
+about 18,000 contacts at the paper's scale) and checkpointed at each. Then fresh processes
 resume each state, with 1 and with 2 OpenMP threads, and run ``--window-steps`` steps with
 YADE's ``O.timingEnabled``: once as built (``project``: every engine, the fluid and the
 exchange) and once with the project's engines and the fluid coupling dead (``bare``: YADE's
@@ -147,23 +149,28 @@ def main(argv=None):
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--flow-s", type=float, default=0.3)
     ap.add_argument("--impact-s", type=float, default=1.2)
+    ap.add_argument("--deposit-s", type=float, default=5.0)
     ap.add_argument("--window-steps", type=int, default=3000)
     ap.add_argument("--out", default=str(pathlib.Path(__file__).with_name("paper_profile_results.json")))
     ap.add_argument("--states", help="a folder to keep the prepared states in (and reuse them from: "
                                      "the slow part, which need not run on an idle machine)")
     ap.add_argument("--prepare-only", action="store_true")
     ap.add_argument("--repeats", type=int, default=1, help="interleaved repeats of the four windows of a phase")
-    ap.add_argument("--phases", nargs="*", choices=("flow", "impact"), help="measure only these phases")
+    ap.add_argument("--phases", nargs="*", choices=("flow", "impact", "deposit"),
+                    help="measure only these phases (the others' results in --out are kept)")
     a = ap.parse_args(argv)
     base = a.states or tempfile.mkdtemp(prefix="paper_profile_")
-    phases = {"flow": a.flow_s, "impact": a.impact_s}
+    phases = {"flow": a.flow_s, "impact": a.impact_s, "deposit": a.deposit_s}
     if not all(os.path.isdir(f"{base}_{k}") for k in range(len(phases))):
         os.makedirs(base, exist_ok=True)
         _in_process(1, f"prepare({a.preset!r}, {base!r}, {list(phases.values())!r})")
     if a.prepare_only:
         return
+    before = json.loads(pathlib.Path(a.out).read_text()) if a.phases and os.path.exists(a.out) else {}
     results = {"preset": a.preset, "scene": "35 deg mixture, phi 0.4983, Barrier I",
-               "date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count(), "phases": {}}
+               "date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count(),
+               "phases": {ph: {"date": before.get("date"), **rows} for ph, rows in before.get("phases", {}).items()
+                          if before.get("preset") == a.preset and ph not in a.phases}}
     for k, (phase, t) in enumerate(phases.items()):
         if a.phases and phase not in a.phases:
             continue
@@ -182,7 +189,7 @@ def main(argv=None):
             rows[f"ratio_threads_{threads}_range"] = [ratios[0], ratios[-1]]
         one_two = sorted(r["project_threads_1"]["wall_s"] / r["project_threads_2"]["wall_s"] for r in reps)
         rows["project_1_over_2_threads"], rows["project_1_over_2_threads_range"] = one_two[len(one_two) // 2], [one_two[0], one_two[-1]]
-        rows["repeats"] = a.repeats
+        rows["repeats"], rows["date"] = a.repeats, time.strftime("%Y-%m-%d")
         results["phases"][phase] = rows
         print(f"[paper_profile] {phase} (t = {t:g} s), {a.repeats} interleaved repeats: project/bare "
               f"{rows['ratio_threads_1']:.3f} (1 thread), {rows['ratio_threads_2']:.3f} (2 threads); "
