@@ -48,6 +48,9 @@ DRAG_LAWS_COMPARED = ("koch_hill", "di_felice", "koch_hill_eq9_model_a")
 # A table at the paper's geometry at other numerics that stands in while a study's paper.table
 # has no finished row: (table, what it is).
 PAPER_STAND_INS = {"failure_strength": ("design.table", "the `design` preset, 4.5 s")}
+# Rows at the paper's geometry that another study's paper.table runs with the same parameters
+# (run once): (study, table, row description).
+PAPER_SHARED_ROWS = {"group2_solid_fraction": (("group1_slope", "paper.table", "g1p_theta35"),)}
 # The similarity check (issue 15): one study at full scale, at half scale, and at half scale
 # with the net similarity (bond stiffness and strength per area x the length scale).
 SIMILARITY_STUDY = "failure_strength"
@@ -100,6 +103,10 @@ def paper_scale_rows(study):
     """(rows, done, note) at the paper's geometry: the study's paper.table, or while none of its
     rows has finished its stand-in (PAPER_STAND_INS), named in ``note``."""
     rows, done, _ = rows_of(study, "paper.table")
+    for other, table, desc in PAPER_SHARED_ROWS.get(study, ()):
+        other_rows, other_done, _ = rows_of(other, table)
+        rows = rows + [r for r in other_rows if r[1] == desc]         # (line, desc, p, stem)
+        done = done + [r for r in other_done if r["desc"] == desc]
     if not done and study in PAPER_STAND_INS:
         table, what = PAPER_STAND_INS[study]
         alt_rows, alt_done, _ = rows_of(study, table)

@@ -125,3 +125,16 @@ def test_drag_effects_against_koch_hill_and_the_spread():
     assert "stationary force -5.0 % (within the twins' spread 10 %)" in lines[0]
     assert "retained (SPEC) +5.0 %" in lines[0] and "held by the net -10.0 %" in lines[0]
     assert P.drag_effects(runs[1:], {}) == []       # nothing to compare with
+
+
+def test_a_shared_row_joins_the_study_at_the_paper_scale(monkeypatch):
+    """group2's mixture at 49.83 % is group1's 35 deg row: it counts among group2's rows."""
+    g1 = {"desc": "g1p_theta35", "p": {"fluid": "mixture", "solid_fraction": 0.4983}, "m": {}}
+    g2 = {"desc": "g2p_dry_phi0.4983", "p": {"fluid": "dry", "solid_fraction": 0.4983}, "m": {}}
+    tables = {("group1_slope", "paper.table"): ([(9, "g1p_theta35", {}, "a"), (10, "g1p_theta20", {}, "b")],
+                                                [g1, dict(g1, desc="g1p_theta20")]),
+              ("group2_solid_fraction", "paper.table"): ([(11, "g2p_dry_phi0.4983", {}, "c")], [g2])}
+    monkeypatch.setattr(P, "rows_of", lambda study, table: (*tables[(study, table)], []))
+    rows, done, note = P.paper_scale_rows("group2_solid_fraction")
+    assert [r[1] for r in rows] == ["g2p_dry_phi0.4983", "g1p_theta35"]
+    assert [r["desc"] for r in done] == ["g2p_dry_phi0.4983", "g1p_theta35"] and note == ""
