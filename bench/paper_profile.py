@@ -57,6 +57,7 @@ def prepare(preset, out_dir, times_s):
     built = build(_scene(preset, out_dir))
     for k, t in enumerate(times_s):
         _run_to(built, t)
+        shutil.rmtree(f"{out_dir}_{k}", ignore_errors=True)     # a state of an earlier preparation
         shutil.copytree(out_dir, f"{out_dir}_{k}")
     built.coupling.stop()
     built.writer.close()
@@ -136,10 +137,15 @@ def markdown(results):
         lo_hi = rows.get(f"ratio_threads_{th}_range")
         return f"{rows[f'ratio_threads_{th}']:.3f}" + (f" ({lo_hi[0]:.2f}-{lo_hi[1]:.2f})" if lo_hi and rows.get("repeats", 1) > 1 else "")
     lines.append("| project / bare (median over repeats, range) | " + " | ".join(ratio(ph, th) for ph, th in cols) + " |")
+    def one_over_two(ph):
+        rows = results["phases"][ph]
+        if "project_1_over_2_threads" not in rows:       # measured before the bench kept it
+            return ""
+        lo, hi = rows["project_1_over_2_threads_range"]
+        return f"{rows['project_1_over_2_threads']:.3f} ({lo:.2f}-{hi:.2f})"
     if reps > 1:
         lines.append("| project 1 thread / 2 threads (median over repeats, range) | " + " | ".join(
-            (f"{results['phases'][ph]['project_1_over_2_threads']:.3f} ({results['phases'][ph]['project_1_over_2_threads_range'][0]:.2f}-"
-             f"{results['phases'][ph]['project_1_over_2_threads_range'][1]:.2f})") if th == 1 else "" for ph, th in cols) + " |")
+            one_over_two(ph) if th == 1 else "" for ph, th in cols) + " |")
     lines.append("| bare M particle-steps/s | " + " | ".join(f"{b['particle_steps_per_s'] / 1e6:.2f}" for b in bare) + " |")
     return "\n".join(lines)
 
@@ -194,6 +200,7 @@ def main(argv=None):
         print(f"[paper_profile] {phase} (t = {t:g} s), {a.repeats} interleaved repeats: project/bare "
               f"{rows['ratio_threads_1']:.3f} (1 thread), {rows['ratio_threads_2']:.3f} (2 threads); "
               f"project 1 thread / 2 threads {rows['project_1_over_2_threads']:.3f}", flush=True)
+    results["phases"] = {ph: results["phases"][ph] for ph in phases if ph in results["phases"]}
     pathlib.Path(a.out).write_text(json.dumps(results, indent=2))
     print(markdown(results))
 

@@ -8,10 +8,13 @@ Reads every kept row (studies/*/kept*/*.h5: their `series/cost`, no run is made)
 beside a cost-model run of the same preset, fluid, steps and bodies (the same scene up to its
 slope or strength); its stepping wall time over that run's tells what running beside another
 row and the host's load cost it. The counts (steps, bodies, collider pairs and contacts) do
-not depend on the machine; the times do. The spread of row over alone, over every matched row,
-goes to sim/cost_rates.json, where describe() quotes it beside its estimate for a run alone."""
+not depend on the machine; the times do. The spread of row over alone, per thread count over
+the rows set beside a run alone on as many threads, goes to sim/cost_rates.json, where
+describe() quotes it beside its estimate for a run alone. Rows written before the files
+recorded their OpenMP threads are taken as run on the runner's default, 1 thread."""
 import glob
 import json
+import os
 import pathlib
 import statistics
 import time
@@ -32,8 +35,8 @@ def row_record(path):
         if "series/cost" not in f:
             return None
         c = f["series/cost"]
-        col = {k: c[k][:, 0] for k in ("steps", "wall_s", "cpu_s", "bodies", "interactions", "real_interactions")
-               if k in c}
+        col = {k: c[k][:, 0] for k in ("steps", "wall_s", "cpu_s", "bodies")}
+        contacts = c["real_interactions"][:, 0] if "real_interactions" in c else None
         stem = pathlib.Path(path).stem
         if not stem.startswith("debris_impact_"):
             return None
@@ -46,27 +49,29 @@ def row_record(path):
                     steps=int(col["steps"][-1]), bodies=int(col["bodies"][0]),
                     wall_s=float(col["wall_s"][-1] - col["wall_s"][0]),
                     cpu_s=float(col["cpu_s"][-1] - col["cpu_s"][0]),
-                    peak_contacts=int(col["real_interactions"].max()) if "real_interactions" in col else None,
-                    omp_threads=int(f.attrs.get("omp_threads", 1)))
+                    peak_contacts=int(contacts.max()) if contacts is not None else None,
+                    omp_threads=int(f.attrs["omp_threads"]) if "omp_threads" in f.attrs else None)
 
 
 def alone_runs():
-    """bench/cost_model.py's whole runs alone: {(preset, fluid, steps, threads): record}."""
+    """bench/cost_model.py's whole runs alone: {(preset, fluid, steps, threads): [records]}."""
     done = json.loads((HERE / "cost_model_results.json").read_text())
     out = {}
     for threads, block in done["threads"].items():
         for rec in block["runs"].values():
-            out[(rec["preset"], rec["fluid"], rec["steps"], int(threads))] = rec
+            out.setdefault((rec["preset"], rec["fluid"], rec["steps"], int(threads)), []).append(rec)
     return out
 
 
 def matching_run(row, runs):
-    """The cost-model run of the row's scene: same preset, fluid and steps, bodies within the
-    walls' count; on the row's threads, else the other count."""
-    for threads in (row["omp_threads"], 2, 1):
-        rec = runs.get((row["preset"], row["fluid"], row["steps"], threads))
-        if rec and abs(rec["grains"] + rec["nodes"] - row["bodies"]) <= OTHER_BODIES:
-            return rec, threads
+    """The cost-model run of the row's scene (same preset, fluid and steps, bodies within the
+    walls' count) and its threads: on the row's threads, else the other count. Rows written
+    before files recorded ``omp_threads`` ran on studies.runner's default, 1 thread."""
+    threads = row["omp_threads"] or 1
+    for t in (threads, 3 - threads):
+        for rec in runs.get((row["preset"], row["fluid"], row["steps"], t), []):
+            if abs(rec["grains"] + rec["nodes"] - row["bodies"]) <= OTHER_BODIES:
+                return rec, t
     return None, None
 
 
@@ -85,9 +90,9 @@ def main():
         rec, threads = matching_run(row, runs)
         if rec is None:
             continue
-        row.update(alone_wall_s=rec["wall_s"], alone_threads=threads,
+        row.update(alone_wall_s=rec["wall_s"], alone_threads=threads, threads_assumed=row["omp_threads"] is None,
                    over_alone=row["wall_s"] / rec["wall_s"], cpu_over_wall=row["cpu_s"] / row["wall_s"])
-        th = str(row["omp_threads"])
+        th = str(row["omp_threads"] or 1)
         if rates and th in rates["threads"]:
             r = rates["threads"][th]
             row["predicted_wall_s"] = cost.predicted_wall_s(
@@ -106,10 +111,17 @@ def main():
                if all("over_predicted" in m for m in members) else {}),
         }
     RESULTS.write_text(json.dumps({"groups": summary, "rows": rows}, indent=2) + "\n")
-    matched = [m["over_alone"] for members in groups.values() for m in members]
-    if matched and rates:      # what describe() adds to its estimate for rows run two at once
-        rates["rows_beside"] = {**_spread(matched), "date": time.strftime("%Y-%m-%d")}
-        cost.RATES_PATH.write_text(json.dumps(rates, indent=2) + "\n")
+    # what describe() adds to its estimate for a run alone: per thread count, rows against a
+    # run alone on as many threads
+    beside = {}
+    for m in (m for members in groups.values() for m in members):
+        if m["alone_threads"] == (m["omp_threads"] or 1):
+            beside.setdefault(str(m["alone_threads"]), []).append(m["over_alone"])
+    if beside and rates:
+        rates["rows_beside"] = {th: {**_spread(v), "date": time.strftime("%Y-%m-%d")} for th, v in beside.items()}
+        tmp = cost.RATES_PATH.with_suffix(".json.tmp")     # a run starting now may read the file
+        tmp.write_text(json.dumps(rates, indent=2) + "\n")
+        os.replace(tmp, cost.RATES_PATH)
     print("| scene | rows | alone (cost model run) | row wall time, median (range) | over alone | over sim.cost's estimate | CPU / wall |")
     print("|---|---|---|---|---|---|---|")
     for name, s in summary.items():

@@ -84,7 +84,7 @@ def describe_cost(steps, grains, bonds, exchanges=0, cells=0, n_threads=None):
     text = (f"expected about {math.ceil(wall / 60)} min on {n} thread(s) at the rates measured on "
             f"{measured['machine']} ({measured['date']}; bare YADE {measured['bare_M_particle_steps_s']:.2g} M "
             f"particle-steps/s there), alone")
-    beside = measured.get("rows_beside")
+    beside = measured.get("rows_beside", {}).get(str(n))
     if beside:
         text += (f"; whole study rows run two at once took {beside['median']:.1f}x their scene's run alone "
                  f"(median of {beside['n']}, {beside['min']:.1f}-{beside['max']:.1f}x; bench/row_costs.py)")

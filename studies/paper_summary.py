@@ -99,14 +99,23 @@ def rows_of(study, table_name):
     return load_done(study_dir, table, search)
 
 
+def table_rows(study, table_name):
+    """rows_of, with the rows another study runs for this one at the paper's geometry
+    (PAPER_SHARED_ROWS) joined to its paper.table."""
+    rows, done, missing = rows_of(study, table_name)
+    if table_name == "paper.table":
+        for other, table, desc in PAPER_SHARED_ROWS.get(study, ()):
+            other_rows, other_done, other_missing = rows_of(other, table)
+            rows = rows + [r for r in other_rows if r[1] == desc]         # (line, desc, p, stem)
+            done = done + [r for r in other_done if r["desc"] == desc]
+            missing = missing + [m for m in other_missing if m[1] == desc]
+    return rows, done, missing
+
+
 def paper_scale_rows(study):
     """(rows, done, note) at the paper's geometry: the study's paper.table, or while none of its
     rows has finished its stand-in (PAPER_STAND_INS), named in ``note``."""
-    rows, done, _ = rows_of(study, "paper.table")
-    for other, table, desc in PAPER_SHARED_ROWS.get(study, ()):
-        other_rows, other_done, _ = rows_of(other, table)
-        rows = rows + [r for r in other_rows if r[1] == desc]         # (line, desc, p, stem)
-        done = done + [r for r in other_done if r["desc"] == desc]
+    rows, done, _ = table_rows(study, "paper.table")
     if not done and study in PAPER_STAND_INS:
         table, what = PAPER_STAND_INS[study]
         alt_rows, alt_done, _ = rows_of(study, table)
@@ -294,8 +303,9 @@ DRAG_MEASURES = (("peak_impact_N", "peak force"), ("stationary_impact_N", "stati
 
 
 def drag_effects(runs, spreads):
-    """One line per law run beside Koch-Hill: each measure's change against the Koch-Hill run,
-    the force changes set against the twins' spread ((max - min) / mean) of the same measure."""
+    """One line per law run beside Koch-Hill: each force's relative change against the Koch-Hill
+    run, set against the twins' spread ((max - min) / mean) of the same measure, and each
+    mass fraction's change in percentage points."""
     by_law = dict(runs)
     if "koch_hill" not in by_law:
         return []
@@ -307,9 +317,12 @@ def drag_effects(runs, spreads):
         parts = []
         for key, label in DRAG_MEASURES:
             a, b = float(base[key]), float(r["m"][key])
+            if not key.endswith("_N"):          # a fraction: its change in percentage points
+                parts.append(f"{label} {100 * (b - a):+.1f} points")
+                continue
             change = (b - a) / a if a else np.nan
             note = ""
-            if key in spreads and key.endswith("_N") and np.isfinite(change):
+            if key in spreads and np.isfinite(change):
                 note = (" (beyond" if abs(change) > spreads[key] else " (within") + \
                         f" the twins' spread {100 * spreads[key]:.0f} %)"
             parts.append(f"{label} {100 * change:+.1f} %{note}")
@@ -410,7 +423,7 @@ def fig_trends(out_dir, written):
                          style, label=f"peak, {scale}")
             axes[0].plot([r["p"]["slope_deg"] for r in rs], [r["m"]["stationary_impact_N"] / r["m"]["F_T_N"] for r in rs],
                          style, mfc="none", label=f"stationary, {scale}")
-        _, done, _ = rows_of("group2_solid_fraction", table)
+        _, done, _ = table_rows("group2_solid_fraction", table)
         for fluid in ("mixture", "dry"):
             rs = sorted((r for r in done if r["p"]["fluid"] == fluid), key=lambda r: r["p"]["solid_fraction"])
             if rs:
@@ -585,7 +598,7 @@ def readme_rows():
             name = "params.table" if table == default else os.path.basename(table)
             if name == "smoke.table" or kind == "accuracy_cost":
                 continue
-            rows, done, _ = rows_of(study, name)
+            rows, done, _ = table_rows(study, name)
             if not done:
                 continue
             wall = sum(r["run"]["wall_time_s"] for r in done) / 60

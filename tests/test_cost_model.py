@@ -47,8 +47,10 @@ def test_describe_names_the_rates_or_says_none_were_measured(monkeypatch):
 
 def test_describe_quotes_what_rows_two_at_once_took(monkeypatch):
     measured = {"machine": "a cpu", "date": "2026-12-21", "bare_M_particle_steps_s": 2.5, "threads": {"1": RATES},
-                "rows_beside": {"n": 15, "median": 2.63, "min": 0.56, "max": 11.6}}
+                "rows_beside": {"1": {"n": 15, "median": 2.63, "min": 0.56, "max": 11.6}}}
     monkeypatch.setattr(cost, "load_rates", lambda path=None: measured)
     text = cost.describe_cost(100_000, 100, 100, n_threads=1)
     assert "expected about 1 min on 1 thread(s)" in text and text.count("alone") == 2
     assert "took 2.6x" in text and "median of 15, 0.6-11.6x" in text
+    measured["threads"]["2"] = RATES                                 # none measured on 2 threads
+    assert "two at once" not in cost.describe_cost(100_000, 100, 100, n_threads=2)

@@ -123,7 +123,7 @@ def test_drag_effects_against_koch_hill_and_the_spread():
     assert len(lines) == 1 and lines[0].startswith("- di_felice against koch_hill")
     assert "peak force -25.0 % (beyond the twins' spread 10 %)" in lines[0]
     assert "stationary force -5.0 % (within the twins' spread 10 %)" in lines[0]
-    assert "retained (SPEC) +5.0 %" in lines[0] and "held by the net -10.0 %" in lines[0]
+    assert "retained (SPEC) +2.0 points" in lines[0] and "held by the net -7.0 points" in lines[0]
     assert P.drag_effects(runs[1:], {}) == []       # nothing to compare with
 
 
@@ -138,3 +138,18 @@ def test_a_shared_row_joins_the_study_at_the_paper_scale(monkeypatch):
     rows, done, note = P.paper_scale_rows("group2_solid_fraction")
     assert [r[1] for r in rows] == ["g2p_dry_phi0.4983", "g1p_theta35"]
     assert [r["desc"] for r in done] == ["g2p_dry_phi0.4983", "g1p_theta35"] and note == ""
+
+
+def test_the_shared_row_has_the_parameters_of_the_rows_it_joins():
+    """group1's 35 deg paper-scale row stands for group2's mixture at 49.83 %: it must exist
+    with group2's slope, barrier, preset and fluid and that solid fraction."""
+    from studies import runs as R
+    g2 = R.study_rows(os.path.join(P.STUDIES_DIR, "group2_solid_fraction"),
+                      os.path.join(P.STUDIES_DIR, "group2_solid_fraction", "paper.table"))
+    for other, table, desc in P.PAPER_SHARED_ROWS["group2_solid_fraction"]:
+        rows = R.study_rows(os.path.join(P.STUDIES_DIR, other), os.path.join(P.STUDIES_DIR, other, table))
+        (shared,) = [p for _, d, p, _ in rows if d == desc]
+        assert shared["fluid"] == "mixture" and shared["solid_fraction"] == pytest.approx(0.4983)
+        for key in ("preset", "slope_deg", "barrier_type", "checkpoint_interval_s"):
+            assert {p[key] for _, _, p, _ in g2} == {shared[key]}, key
+        assert not any(p["fluid"] == "mixture" and p["solid_fraction"] == shared["solid_fraction"] for _, _, p, _ in g2)
