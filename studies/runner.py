@@ -65,7 +65,7 @@ SCRIPTS = {"yade_scripts/debris_impact.py": "sim.debris_impact",
 LOG_TAIL_LINES = 20
 PROGRESS_INTERVAL_S = 30.0
 POLL_S = 0.2
-RUNNER_DIR = ".runner"   # lock files and the one-row tables of resumed rows, inside the results folder
+RUNNER_DIR = ".runner"   # lock files and each row's one-row table, inside the results folder
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,6 +84,7 @@ class Row:
     scene_json: str = ""     # the row's scene (Scene.to_json): what its checkpoint must be of
     kept: str = ""           # its copy in the study's kept folder (studies.keep), "" outside the studies
     keep: bool = False       # write that copy once the row is done
+    cells: tuple = ()        # ((column, text), ...) as planned: the row runs these, whatever the table holds then
 
     @property
     def done(self):
@@ -152,6 +153,7 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1, ke
             out_dir = os.getcwd()
     out_dir = os.path.abspath(out_dir)
     raw = R.read_table(table)
+    texts = R.read_table_raw(table)
     if lines:
         unknown = sorted(set(lines) - set(raw))
         if unknown:
@@ -168,7 +170,7 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1, ke
                         h5=os.path.normpath(os.path.join(out_dir, scene.outputs.h5_path)),
                         checkpoint=os.path.normpath(os.path.join(out_dir, paths(scene)[1])),
                         resumable="resume" in mod.DEFAULTS and "resume" not in values, threads=threads,
-                        scene_json=scene.to_json(), keep=keep,
+                        scene_json=scene.to_json(), keep=keep, cells=tuple(texts[line].items()),
                         kept=os.path.join(kept_dir, os.path.basename(scene.outputs.h5_path)) if kept_dir else ""))
     return Plan(table=table, script=script, out_dir=out_dir, study_dir=study_dir, rows=tuple(rows))
 
@@ -176,9 +178,11 @@ def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1, ke
 # ---------------------------------------------------------------------------------------
 # one row
 
-def _resume_table(row):
-    """A one-row copy of the row with ``resume True`` (the scene script's own resume rule)."""
-    cells = dict(R.read_table_raw(row.table)[row.line], resume="True")
+def _row_table(row, resume):
+    """A one-row table of the row's planned cells, with ``resume True`` when resuming (the scene
+    script's own resume rule): an edit of the table after planning (a line inserted above)
+    cannot make the row run another line."""
+    cells = dict(row.cells, **({"resume": "True"} if resume else {}))
     path = os.path.join(row.out_dir, RUNNER_DIR, f"{row.stem}.table")
     with open(path + ".tmp", "w") as f:
         f.write("  ".join(cells) + "\n" + "  ".join(cells.values()) + "\n")
@@ -255,7 +259,7 @@ def run_row(row, stop=None):
             return dict(result, status="stopped", wall_s=time.time() - t0)
         with open(row.log, "a") as log:
             resume = resumes(row, log)
-            batch = _resume_table(row) if resume else f"{row.table}:{row.line}"
+            batch = _row_table(row, resume)
             log.write(f"[runner] {row.table}:{row.line} on {host} (pid {os.getpid()}), "
                       f"{'resumed from ' + row.checkpoint if resume else 'from the start'}\n")
             log.flush()
@@ -514,7 +518,8 @@ def write_slurm_script(plan_):
 #SBATCH --requeue
 set -euo pipefail
 lines=({' '.join(str(r.line) for r in rows)})
-exec {cmd} --line "${{lines[$SLURM_ARRAY_TASK_ID]}}"
+descriptions=({' '.join(shlex.quote(r.description) for r in rows)})
+exec {cmd} --line "${{lines[$SLURM_ARRAY_TASK_ID]}}" --description "${{descriptions[$SLURM_ARRAY_TASK_ID]}}"
 """
     with open(path, "w") as f:
         f.write(text)
@@ -576,12 +581,17 @@ def main(argv=None):
     cmds["run"].add_argument("--progress-s", type=float, default=PROGRESS_INTERVAL_S)
     cmds["run"].add_argument("--no-summary", action="store_true")
     cmds["row"].add_argument("--line", type=int, required=True)
+    cmds["row"].add_argument("--description", help="the row's description when it was submitted: refuse "
+                                                   "to run another row if the table was edited since")
     cmds["status"].add_argument("--summarize", action="store_true")
     a = ap.parse_args(argv)
     try:
         lines = [a.line] if a.cmd == "row" else [int(x) for x in a.lines.split(",")] if getattr(a, "lines", None) else None
         p = plan(a.table, a.out, a.study, a.script, lines, a.threads, a.keep)
         if a.cmd == "row":
+            if a.description is not None and p.rows[0].description != a.description:
+                raise ParameterError(f"{a.table}:{a.line} is now {p.rows[0].description!r}, not the submitted "
+                                     f"{a.description!r}: the table was edited; submit it again")
             stop = threading.Event()
             signal.signal(signal.SIGTERM, _stopper(stop))   # a batch system's stop
             res = run_row(p.rows[0], stop)

@@ -61,8 +61,10 @@ def load_done(study_dir, table, search):
     rows = R.study_rows(study_dir, table)
     done, missing = [], []
     for line, desc, p, stem in rows:
-        path = R.find_h5(stem, search)
-        if path is None or not complete(path):
+        # the first complete copy: a results folder's file of a row started again (or cut
+        # short) does not hide the kept one
+        path = next((f for f in (os.path.join(d, f"{stem}.h5") for d in search) if os.path.isfile(f) and complete(f)), None)
+        if path is None:
             missing.append((line, desc, stem))
             continue
         run = R.load_run(path)

@@ -215,6 +215,25 @@ def test_slurm_script_runs_a_row_per_task_id(tmp_path):
     assert f"skipped line {p.rows[0].line} " in again.stdout
 
 
+def test_a_row_runs_as_planned_after_its_table_is_edited(tmp_path, monkeypatch):
+    """A line inserted above the rows after planning moves every row down: the planned row
+    still runs (not the one now on its old line), and a Slurm task that finds another row on
+    its line refuses to run it."""
+    pytest.importorskip("yade")
+    table = tmp_path / "smoke.table"
+    table.write_text(open(TABLE).read())
+    out = tmp_path / "out"
+    first, second = runner.plan(str(table), str(out), study="group1_slope").rows[:2]
+    table.write_text("# an edit above the rows\n" + table.read_text())
+    monkeypatch.setenv("DEBRISFLOW_MAX_STEPS", "300")
+    assert runner.run_row(second)["status"] == "done"
+    assert runner.row_state(second) == "done" and runner.row_state(first) == "pending"
+    task = subprocess.run([runner.PYTHON, "-m", "studies.runner", "row", str(table), "--study", "group1_slope",
+                           "--out", str(out), "--line", str(second.line), "--description", second.description],
+                          cwd=R.REPO, capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
+    assert task.returncode == 2 and "the table was edited" in task.stderr, task.stdout + task.stderr
+
+
 @pytest.fixture
 def slurm(tmp_path):
     """munged, slurmctld and slurmd on this host, or a skip that says why not."""

@@ -374,3 +374,23 @@ def test_group2_normalises_a_mixture_by_its_grains_and_water(tmp_path):
         assert paper in line
         old = ", ".join(f"{100 * phi:.2f} %: {fmt(expected[(fluid, phi)][1], 3)}" for phi in phis)
         assert (f"over the grains' F_T alone: {old}" in line) == (fluid == "mixture")
+
+
+def test_a_kept_copy_counts_when_the_results_copy_is_cut_short(tmp_path, monkeypatch):
+    """load_done takes the first complete copy of a row's file across its folders: a row
+    started again in the results folder (incomplete) does not hide its kept file."""
+    from studies import summarize as S
+    study = os.path.join(R.REPO, "studies", "group1_slope")
+    table = os.path.join(study, "smoke.table")
+    results, kept = tmp_path / "results", tmp_path / "kept"
+    results.mkdir(), kept.mkdir()
+    stems = [stem for _, _, _, stem in R.study_rows(study, table)]
+    (results / f"{stems[0]}.h5").write_text("cut short")
+    (kept / f"{stems[0]}.h5").write_text("complete")
+    (results / f"{stems[1]}.h5").write_text("cut short")
+    monkeypatch.setattr(S, "complete", lambda path: open(path).read() == "complete")
+    monkeypatch.setattr(R, "load_run", lambda path: {"path": path})
+    monkeypatch.setattr(R, "metrics", lambda run: {})
+    rows, done, missing = S.load_done(study, table, [str(results), str(kept)])
+    assert [d["path"] for d in done] == [str(kept / f"{stems[0]}.h5")]
+    assert [m[2] for m in missing] == [stems[1]]
