@@ -168,10 +168,11 @@ def failure_reason(log_path):
     return errors[-1].replace("|", "/") if errors else "no error in its log (still running, or killed)"
 
 
-def find_h5(name, search_dirs):
+def find_h5(name, search_dirs, accept=os.path.isfile):
+    """The first ``<name>.h5`` in search_dirs that ``accept`` takes (default: any file), or None."""
     for d in search_dirs:
         path = os.path.join(d, f"{name}.h5")
-        if os.path.isfile(path):
+        if os.path.isfile(path) and accept(path):
             return path
     return None
 

@@ -63,7 +63,7 @@ def load_done(study_dir, table, search):
     for line, desc, p, stem in rows:
         # the first complete copy: a results folder's file of a row started again (or cut
         # short) does not hide the kept one
-        path = next((f for f in (os.path.join(d, f"{stem}.h5") for d in search) if os.path.isfile(f) and complete(f)), None)
+        path = R.find_h5(stem, search, accept=complete)
         if path is None:
             missing.append((line, desc, stem))
             continue
