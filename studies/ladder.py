@@ -80,8 +80,8 @@ def load(study_dir, results_dir, table=None):
     rows = R.study_rows(study_dir, table)
     out, missing = {}, []
     for line, desc, p, stem in rows:
-        path = R.find_h5(stem, [results_dir, R.kept_folder(study_dir, table)])
-        if path is None or not complete(path):       # absent, running or cut short
+        path = R.find_h5(stem, [results_dir, R.kept_folder(study_dir, table)], accept=complete)
+        if path is None:       # absent, running or cut short
             missing.append(desc)
             continue
         run = R.load_run(path)

@@ -33,8 +33,8 @@ def run_times(study, results, table):
     wall = cpu = 0.0
     n = 0
     for _, _, _, stem in R.study_rows(study, table):
-        path = R.find_h5(stem, [results, R.kept_folder(study, table)])
-        if path is None or not complete(path):
+        path = R.find_h5(stem, [results, R.kept_folder(study, table)], accept=complete)
+        if path is None:
             continue
         with h5py.File(path, "r", locking=False) as f:
             wall += float(f.attrs.get("wall_time_s", 0.0))

@@ -394,3 +394,21 @@ def test_a_kept_copy_counts_when_the_results_copy_is_cut_short(tmp_path, monkeyp
     rows, done, missing = S.load_done(study, table, [str(results), str(kept)])
     assert [d["path"] for d in done] == [str(kept / f"{stems[0]}.h5")]
     assert [m[2] for m in missing] == [stems[1]]
+
+
+def test_published_run_times_take_the_kept_copy_past_a_restarted_one(tmp_path, monkeypatch):
+    """publish.run_times counts a row's complete kept file when its results copy was started
+    again and is not complete yet (the same lookup as load_done)."""
+    import h5py
+    from studies import publish
+    study = os.path.join(R.REPO, "studies", "group1_slope")
+    table = os.path.join(study, "smoke.table")
+    results, kept = tmp_path / "results", tmp_path / "kept"
+    results.mkdir(), kept.mkdir()
+    stems = [stem for _, _, _, stem in R.study_rows(study, table)]
+    for folder, complete in ((results, False), (kept, True)):
+        with h5py.File(folder / f"{stems[0]}.h5", "w") as f:
+            if complete:
+                f.attrs["wall_time_s"], f.attrs["cpu_time_s"] = 100.0, 90.0
+    monkeypatch.setattr(R, "kept_folder", lambda study, table: str(kept))
+    assert publish.run_times(study, str(results), table) == (1, 100.0, 90.0)
