@@ -115,7 +115,8 @@ def growth_then_level(phis, vals):
     levels = slope_below > 0 and abs(slope_above) < 0.5 * slope_below
     verdict = HOLDS if grows and levels else FAILS
     pivot = "" if np.isclose(phis[i_t], THRESHOLD_PHI) else f"; pivot {100 * phis[i_t]:.2f} %, no run at 55.08 %"
-    return (f"{verdict} (Spearman below {rho:.2f}; slope below {slope_below:.3g}, above {slope_above:.3g} per unit phi{pivot})",
+    return (f"{verdict} (rank correlation up to 55.08 % {rho:.2f}, needs >= 0.8; slope per unit phi "
+            f"{slope_below:.3g} up to it and {slope_above:.3g} above, needs |above| < half the slope up to it{pivot})",
             rule)
 
 
