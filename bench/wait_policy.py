@@ -6,9 +6,9 @@ sets), on 2 OpenMP threads, as interleaved repeats.
         -> bench/wait_policy_results.json
 
 Two windows: the coupled `paper_fast` 35 deg mixture at impact (bench/paper_profile.py's
-state at 1.2 s, the project's engines and the solver beside YADE; ``--states`` as there, or
-prepared here: about 15 min), and the dry `quick` scene bare (bench/dem_overhead.py's state at
-1 s: YADE alone, no solver). The spinning variant sets ``OMP_WAIT_POLICY=ACTIVE`` with
+state at 1.2 s, the project's engines and the solver beside YADE; ``--states`` as there, or its
+flow and impact states prepared here), and the dry `quick` scene bare (bench/dem_overhead.py's
+state at 1 s: YADE alone, no solver). The spinning variant sets ``OMP_WAIT_POLICY=ACTIVE`` with
 ``GOMP_SPINCOUNT=300000``, which is libgomp's default when no policy is given (sim keeps a
 policy already set). Per window and variant: the median wall time over the repeats and the
 ratio spinning / passive."""
@@ -24,6 +24,7 @@ import time
 
 SPINNING = {"OMP_WAIT_POLICY": "ACTIVE", "GOMP_SPINCOUNT": "300000"}
 IMPACT_PHASE = 1          # bench.paper_profile's states: 0 flow, 1 impact, 2 deposit
+PHASE_TIMES_S = (0.3, 1.2)   # its flow and impact times, to prepare them alone
 COUPLED_STEPS = 1494      # paper_profile's impact window (its 3,000 steps less, in whole exchanges)
 DRY_STEPS = 20000
 
@@ -42,8 +43,9 @@ def main(argv=None):
     a = ap.parse_args(argv)
     states = a.states or tempfile.mkdtemp(prefix="wait_policy_pp_")
     if not os.path.isdir(f"{states}_{IMPACT_PHASE}"):
-        subprocess.run([sys.executable, "-m", "bench.paper_profile", "--preset", "paper_fast", "--states", states,
-                        "--prepare-only"], check=True)
+        subprocess.run([sys.executable, "-c", f"from bench.paper_profile import prepare; "
+                        f"prepare('paper_fast', {states!r}, {list(PHASE_TIMES_S)!r})"],
+                       check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
     dry = tempfile.mkdtemp(prefix="wait_policy_dry_")
     subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({dry!r})"],
                    check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
