@@ -1,5 +1,6 @@
 """Run a built scene to its end time (or to rest), printing progress, then close its file."""
 import math
+import os
 import sys
 import signal
 import time
@@ -152,6 +153,7 @@ def run(built, end_time_s=None, progress=True):
         built.writer.set_attr("cpu_time_s", cpu)
         built.writer.set_attr("steps", O.iter)
         built.writer.set_attr("omp_threads", threads())
+        built.writer.set_attr("omp_wait_policy", os.environ.get("OMP_WAIT_POLICY", ""))
         built.writer.set_attr("static_reached", built.static_reached)
         built.writer.close()
     return wall
