@@ -5,10 +5,11 @@ sets), on 2 OpenMP threads, as interleaved repeats.
     /usr/bin/python3 -m bench.wait_policy [--repeats 3] [--states DIR]
         -> bench/wait_policy_results.json
 
-Two windows: the coupled `paper_fast` 35 deg mixture at impact (bench/paper_profile.py's
+Three windows: the coupled `paper_fast` 35 deg mixture at impact (bench/paper_profile.py's
 state at 1.2 s, the project's engines and the solver beside YADE; ``--states`` as there, or its
-flow and impact states prepared here), and the dry `quick` scene bare (bench/dem_overhead.py's
-state at 1 s: YADE alone, no solver). The spinning variant sets ``OMP_WAIT_POLICY=ACTIVE`` with
+flow and impact states prepared here), alone and with a one-core busy loop beside it (another
+job on the machine), and the dry `quick` scene bare (bench/dem_overhead.py's state at 1 s: YADE
+alone, no solver). The spinning variant sets ``OMP_WAIT_POLICY=ACTIVE`` with
 ``GOMP_SPINCOUNT=300000``, which is libgomp's default when no policy is given (sim keeps a
 policy already set). Per window and variant: the median wall time over the repeats and the
 ratio spinning / passive."""
@@ -29,10 +30,16 @@ COUPLED_STEPS = 1494      # paper_profile's impact window (its 3,000 steps less,
 DRY_STEPS = 20000
 
 
-def _window(call, spinning):
+def _window(call, spinning, beside):
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")}
     env.update(OMP_NUM_THREADS="2", **(SPINNING if spinning else {}))
-    proc = subprocess.run([sys.executable, "-c", call], check=True, capture_output=True, text=True, env=env)
+    load = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if beside else None
+    try:
+        proc = subprocess.run([sys.executable, "-c", call], check=True, capture_output=True, text=True, env=env)
+    finally:
+        if load is not None:
+            load.kill()
+            load.wait()
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
@@ -49,19 +56,20 @@ def main(argv=None):
     dry = tempfile.mkdtemp(prefix="wait_policy_dry_")
     subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({dry!r})"],
                    check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
-    windows = {
-        "coupled paper_fast impact (project, solver beside)":
-            f"from bench.paper_profile import measure; measure('paper_fast', {states!r}, {IMPACT_PHASE}, 'project', {COUPLED_STEPS})",
+    coupled = f"from bench.paper_profile import measure; measure('paper_fast', {states!r}, {IMPACT_PHASE}, 'project', {COUPLED_STEPS})"
+    windows = {   # name: (the window, whether a one-core busy loop runs beside it)
+        "coupled paper_fast impact (project, solver beside)": (coupled, False),
+        "the same with a one-core job beside it": (coupled, True),
         "dry quick (bare YADE)":
-            f"from bench.dem_overhead import measure; measure({dry!r}, 'bare', False, {DRY_STEPS})",
+            (f"from bench.dem_overhead import measure; measure({dry!r}, 'bare', False, {DRY_STEPS})", False),
     }
     results = {"date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count(), "omp_threads": 2, "repeats": a.repeats,
                "spinning_env": SPINNING, "windows": {}}
-    for name, call in windows.items():
+    for name, (call, beside) in windows.items():
         walls = {"spinning": [], "passive": []}
         for _ in range(a.repeats):           # interleaved: the host's speed drifts
             for variant in walls:
-                walls[variant].append(_window(call, variant == "spinning")["wall_s"])
+                walls[variant].append(_window(call, variant == "spinning", beside)["wall_s"])
         med = {v: statistics.median(w) for v, w in walls.items()}
         ratios = sorted(s / p for s, p in zip(walls["spinning"], walls["passive"]))
         results["windows"][name] = {"wall_s": walls, "median_wall_s": med, "spinning_over_passive": ratios}
