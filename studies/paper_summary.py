@@ -554,20 +554,22 @@ def render(spreads, which, written, out_dir):
             "net's deflection over span and its utilisation are those of full scale. The three sets run "
             "the same case (the full-scale rows at the `design` preset, 4.5 s; the half-scale ones at the "
             "`study` preset, 3 s):", ""] + similarity_section()
-    spent = cost_of_runs()
+    spent, threads = cost_of_runs()
     out += ["", "## What the runs behind this cost", "",
             "| preset | runs | wall time summed [h] | YADE CPU summed [h] |", "|---|---|---|---|"]
     out += [f"| `{preset}` | {n} | {w / 3600:.2f} | {c / 3600:.2f} |" for preset, (n, w, c) in spent.items()]
-    out += ["", "Each row ran with one OpenMP thread and its solver beside it, two rows at once on 2 cores; "
+    per_threads = ", ".join(f"{n} on {t} OpenMP thread{'s' * (t > 1)}" for t, n in sorted(threads.items()))
+    out += ["", f"Runs by their files' `omp_threads` (files that predate it ran on the runner's default, 1): "
+            f"{per_threads}. Each ran with its solver beside it, the 1-thread rows two at once on 2 cores; "
             "the solver's CPU is not in the YADE column.", "", "## Figures", ""]
     out += [f"- `{rel(p)}`" for p in written]
     return "\n".join(out) + "\n"
 
 
 def cost_of_runs():
-    """{preset: (runs, wall s, YADE CPU s)} over every table of the compared studies (smoke
-    tables aside), each file counted once."""
-    out, seen = {}, set()
+    """({preset: (runs, wall s, YADE CPU s)}, {OpenMP threads: runs}) over every table of the
+    compared studies (smoke tables aside), each file counted once."""
+    out, threads, seen = {}, {}, set()
     for study in COMPARED + (DRAG_STUDY, PAPER_TWINS[0]):
         for table in sorted(glob.glob(os.path.join(STUDIES_DIR, study, "*.table"))):
             name = os.path.basename(table)
@@ -580,7 +582,8 @@ def cost_of_runs():
                 n, w, c = out.get(r["p"]["preset"], (0, 0.0, 0.0))
                 wall, cpu = r["run"]["wall_time_s"], r["run"]["cpu_time_s"]
                 out[r["p"]["preset"]] = (n + 1, w + (wall if np.isfinite(wall) else 0.0), c + (cpu if np.isfinite(cpu) else 0.0))
-    return out
+                threads[r["run"]["omp_threads"]] = threads.get(r["run"]["omp_threads"], 0) + 1
+    return out, threads
 
 
 # ---------------------------------------------------------------------------------------

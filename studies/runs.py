@@ -201,6 +201,8 @@ def load_run(path):
         run["wall_time_s"] = float(f.attrs.get("wall_time_s", np.nan))
         run["cpu_time_s"] = float(f.attrs.get("cpu_time_s", np.nan))
         run["static_reached"] = bool(f.attrs.get("static_reached", False))
+        # files written before runs recorded it ran on studies.runner's default, 1 thread
+        run["omp_threads"] = int(f.attrs.get("omp_threads", 1))
         for g in ("debris", "impact", "bonds", "net", "anchors"):
             run[g], run[g + "_attrs"] = _series(f, g)
         run["break_log"] = None
