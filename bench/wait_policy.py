@@ -5,11 +5,11 @@ sets), on 2 OpenMP threads, as interleaved repeats.
     /usr/bin/python3 -m bench.wait_policy [--repeats 3] [--states DIR]
         -> bench/wait_policy_results.json
 
-Three windows: the coupled `paper_fast` 35 deg mixture at impact (bench/paper_profile.py's
+Four windows: the coupled `paper_fast` 35 deg mixture at impact (bench/paper_profile.py's
 state at 1.2 s, the project's engines and the solver beside YADE; ``--states`` as there, or its
-flow and impact states prepared here), alone and with a one-core busy loop beside it (another
-job on the machine), and the dry `quick` scene bare (bench/dem_overhead.py's state at 1 s: YADE
-alone, no solver). The spinning variant sets ``OMP_WAIT_POLICY=ACTIVE`` with
+flow and impact states prepared here), alone and with one and two one-core busy loops beside
+it (other jobs on the machine), and the dry `quick` scene bare (bench/dem_overhead.py's state
+at 1 s: YADE alone, no solver). The spinning variant sets ``OMP_WAIT_POLICY=ACTIVE`` with
 ``GOMP_SPINCOUNT=300000``, which is libgomp's default when no policy is given (sim keeps a
 policy already set). Per window and variant: the median wall time over the repeats and the
 ratio spinning / passive."""
@@ -33,11 +33,11 @@ DRY_STEPS = 20000
 def _window(call, spinning, beside):
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")}
     env.update(OMP_NUM_THREADS="2", **(SPINNING if spinning else {}))
-    load = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if beside else None
+    loads = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(beside)]
     try:
         proc = subprocess.run([sys.executable, "-c", call], check=True, capture_output=True, text=True, env=env)
     finally:
-        if load is not None:
+        for load in loads:
             load.kill()
             load.wait()
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -57,11 +57,12 @@ def main(argv=None):
     subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({dry!r})"],
                    check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
     coupled = f"from bench.paper_profile import measure; measure('paper_fast', {states!r}, {IMPACT_PHASE}, 'project', {COUPLED_STEPS})"
-    windows = {   # name: (the window, whether a one-core busy loop runs beside it)
-        "coupled paper_fast impact (project, solver beside)": (coupled, False),
-        "the same with a one-core job beside it": (coupled, True),
+    windows = {   # name: (the window, how many one-core busy loops run beside it)
+        "coupled paper_fast impact (project, solver beside)": (coupled, 0),
+        "the same with a one-core job beside it": (coupled, 1),
+        "the same with two one-core jobs beside it": (coupled, 2),
         "dry quick (bare YADE)":
-            (f"from bench.dem_overhead import measure; measure({dry!r}, 'bare', False, {DRY_STEPS})", False),
+            (f"from bench.dem_overhead import measure; measure({dry!r}, 'bare', False, {DRY_STEPS})", 0),
     }
     results = {"date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count(), "omp_threads": 2, "repeats": a.repeats,
                "spinning_env": SPINNING, "windows": {}}
