@@ -29,6 +29,8 @@ import sys
 import tempfile
 import time
 
+# the states' times: flowing, on the net (the debris reaches it at about 0.9 s), the deposit
+PHASE_TIMES_S = {"flow": 0.3, "impact": 1.2, "deposit": 5.0}
 PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog", "fluid_coupling", "velocity_mark")
 
 
@@ -64,9 +66,22 @@ def prepare(preset, out_dir, times_s):
     print(json.dumps({"prepared": list(times_s)}))
 
 
-def measure(preset, out_dir, phase, variant, steps):
+def ensure_states(preset, states, phases=("flow", "impact")):
+    """Prepare ``phases`` (the first ones of PHASE_TIMES_S) at ``states``_<k> unless all are
+    there, in a 1-thread process; the state folder of each, by phase."""
+    names = list(PHASE_TIMES_S)[:len(phases)]
+    assert list(phases) == names, f"phases {phases}: must be the first of {list(PHASE_TIMES_S)}"
+    if not all(os.path.isdir(f"{states}_{k}") for k in range(len(names))):
+        os.makedirs(states, exist_ok=True)
+        _in_process(1, f"prepare({preset!r}, {states!r}, {[PHASE_TIMES_S[n] for n in names]!r})")
+    return {n: f"{states}_{k}" for k, n in enumerate(names)}
+
+
+def measure(preset, out_dir, phase, variant, steps, verlet_dist=None):
     """One window of ``variant`` ('project' or 'bare') from checkpoint ``phase`` of
-    ``prepare``: put back in ``out_dir`` (the scene names its folder)."""
+    ``prepare``: put back in ``out_dir`` (the scene names its folder). ``verlet_dist``: the
+    collider's ``verletDist`` for the window (YADE's meaning: < 0 a multiple of the smallest
+    sphere's radius, > 0 a length in m), the scene's if None."""
     from yade import O
     from sim.checkpoint import resume
     shutil.rmtree(out_dir)
@@ -75,13 +90,17 @@ def measure(preset, out_dir, phase, variant, steps):
     if variant == "bare":
         for label in PROJECT_ENGINES:
             O.labeledEngine(label).dead = True
+    collider = O.labeledEngine("collider")
+    if verlet_dist is not None:
+        collider.verletDist = verlet_dist
     unit = built.coupling_interval_steps
-    O.run(unit, True)                      # one exchange, so the solver is warm
+    O.run(unit, True)                      # one exchange, so the solver is warm (and the bounds redone)
     wall0 = dict(built.coupling.wall)
     O.timingEnabled = True
     for e in O.engines:
         e.execTime, e.execCount = 0, 0
     steps = unit * max(1, steps // unit)
+    sorts0 = collider.numAction
     t0 = time.perf_counter()
     O.run(steps, True)
     wall = time.perf_counter() - t0
@@ -89,7 +108,8 @@ def measure(preset, out_dir, phase, variant, steps):
     out = {"variant": variant, "time_s": O.time, "steps": steps, "wall_s": wall, "bodies": bodies,
            "interactions": len(O.interactions), "real_interactions": O.interactions.countReal(),
            "particle_steps_per_s": bodies * steps / wall, "dt_s": O.dt,
-           "coupling_interval_steps": unit,
+           "coupling_interval_steps": unit, "verlet_dist": collider.verletDist,
+           "sorts_per_100_steps": 100.0 * (collider.numAction - sorts0) / steps,
            "engines_s": {e.label: e.execTime * 1e-9 for e in O.engines if e.label},
            "coupling_s": {k: built.coupling.wall[k] - wall0[k] for k in wall0}}
     built.coupling.client.kill()
@@ -153,9 +173,9 @@ def markdown(results):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--preset", default="paper")
-    ap.add_argument("--flow-s", type=float, default=0.3)
-    ap.add_argument("--impact-s", type=float, default=1.2)
-    ap.add_argument("--deposit-s", type=float, default=5.0)
+    ap.add_argument("--flow-s", type=float, default=PHASE_TIMES_S["flow"])
+    ap.add_argument("--impact-s", type=float, default=PHASE_TIMES_S["impact"])
+    ap.add_argument("--deposit-s", type=float, default=PHASE_TIMES_S["deposit"])
     ap.add_argument("--window-steps", type=int, default=3000)
     ap.add_argument("--out", default=str(pathlib.Path(__file__).with_name("paper_profile_results.json")))
     ap.add_argument("--states", help="a folder to keep the prepared states in (and reuse them from: "

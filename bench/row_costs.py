@@ -11,7 +11,7 @@ row and the host's load cost it. The counts (steps, bodies, collider pairs and c
 not depend on the machine; the times do. The spread of row over alone, per thread count over
 the rows set beside a run alone on as many threads, goes to sim/cost_rates.json, where
 describe() quotes it beside its estimate for a run alone. Rows written before the files
-recorded their OpenMP threads are taken as run on the runner's default, 1 thread."""
+recorded their OpenMP threads are taken as run on the runner's default (studies.runs.ROW_OMP_THREADS)."""
 import glob
 import json
 import os
@@ -22,6 +22,7 @@ import time
 import h5py
 
 from sim.debris_impact import PRESETS
+from studies.runs import ROW_OMP_THREADS
 
 HERE = pathlib.Path(__file__).parent
 REPO = HERE.parent
@@ -65,9 +66,9 @@ def alone_runs():
 
 def matching_run(row, runs):
     """The cost-model run of the row's scene (same preset, fluid and steps, bodies within the
-    walls' count) and its threads: on the row's threads, else the other count. Rows written
-    before files recorded ``omp_threads`` ran on studies.runner's default, 1 thread."""
-    threads = row["omp_threads"] or 1
+    walls' count) and its threads: on the row's threads, else the other count (a row's file
+    without ``omp_threads``: the runner's default, ROW_OMP_THREADS)."""
+    threads = row["omp_threads"] or ROW_OMP_THREADS
     for t in (threads, 3 - threads):
         for rec in runs.get((row["preset"], row["fluid"], row["steps"], t), []):
             if abs(rec["grains"] + rec["nodes"] - row["bodies"]) <= OTHER_BODIES:
@@ -92,7 +93,7 @@ def main():
             continue
         row.update(alone_wall_s=rec["wall_s"], alone_threads=threads, threads_assumed=row["omp_threads"] is None,
                    over_alone=row["wall_s"] / rec["wall_s"], cpu_over_wall=row["cpu_s"] / row["wall_s"])
-        th = str(row["omp_threads"] or 1)
+        th = str(row["omp_threads"] or ROW_OMP_THREADS)
         if rates and th in rates["threads"]:
             r = rates["threads"][th]
             row["predicted_wall_s"] = cost.predicted_wall_s(
@@ -115,7 +116,7 @@ def main():
     # run alone on as many threads
     beside = {}
     for m in (m for members in groups.values() for m in members):
-        if m["alone_threads"] == (m["omp_threads"] or 1):
+        if m["alone_threads"] == (m["omp_threads"] or ROW_OMP_THREADS):
             beside.setdefault(str(m["alone_threads"]), []).append(m["over_alone"])
     if beside and rates:
         rates["rows_beside"] = {th: {**_spread(v), "date": time.strftime("%Y-%m-%d")} for th, v in beside.items()}

@@ -10,6 +10,7 @@
 - quiet_bed: a settled bed's pore pressure and alpha under still water, every porosity method;
 - paper_profile: where a paper-scale coupled run's time goes, flow and impact, against bare YADE;
 - wait_policy: YADE's OpenMP threads spinning against sleeping, coupled (paper scale) and dry;
+- collider_verlet: the collider's Verlet distance at the paper's scale, flow and impact (bare YADE);
 - step_bounds: which contact or the net bounds the step at the paper's scale;
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
 - smoothing: what each smoothing model of the exchange fields costs per exchange (paper mesh);
@@ -80,6 +81,8 @@ PARTS = {
     "quiet_bed": lambda: (_module("quiet_bed"), json.loads((BENCH / "quiet_bed_results.json").read_text()))[1],
     "paper_profile": lambda: (_module("paper_profile"), json.loads((BENCH / "paper_profile_results.json").read_text()))[1],
     "wait_policy": lambda: (_module("wait_policy"), json.loads((BENCH / "wait_policy_results.json").read_text()))[1],
+    "collider_verlet": lambda: (_module("collider_verlet"),
+                                json.loads((BENCH / "collider_verlet_results.json").read_text()))[1],
     "step_bounds": lambda: (_module("step_bounds"), json.loads((BENCH / "step_bounds_results.json").read_text()))[1],
     "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),
                                 json.loads((BENCH / "coupling_results.json").read_text()))[1],

@@ -23,9 +23,10 @@ import sys
 import tempfile
 import time
 
+from bench.paper_profile import ensure_states
+
 SPINNING = {"OMP_WAIT_POLICY": "ACTIVE", "GOMP_SPINCOUNT": "300000"}
 IMPACT_PHASE = 1          # bench.paper_profile's states: 0 flow, 1 impact, 2 deposit
-PHASE_TIMES_S = (0.3, 1.2)   # its flow and impact times, to prepare them alone
 COUPLED_STEPS = 1494      # paper_profile's impact window (its 3,000 steps less, in whole exchanges)
 DRY_STEPS = 20000
 
@@ -49,10 +50,7 @@ def main(argv=None):
     ap.add_argument("--states", help="bench.paper_profile's states folder (prepared there if absent)")
     a = ap.parse_args(argv)
     states = a.states or tempfile.mkdtemp(prefix="wait_policy_pp_")
-    if not os.path.isdir(f"{states}_{IMPACT_PHASE}"):
-        subprocess.run([sys.executable, "-c", f"from bench.paper_profile import prepare; "
-                        f"prepare('paper_fast', {states!r}, {list(PHASE_TIMES_S)!r})"],
-                       check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    ensure_states("paper_fast", states)
     dry = tempfile.mkdtemp(prefix="wait_policy_dry_")
     subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({dry!r})"],
                    check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))

@@ -132,7 +132,7 @@ def _script_of(table, study_dir, script):
     return path
 
 
-def plan(table, out_dir=None, study=None, script=None, lines=None, threads=1, keep=False):
+def plan(table, out_dir=None, study=None, script=None, lines=None, threads=R.ROW_OMP_THREADS, keep=False):
     """The rows of ``table`` as ``Row`` s, resolved as the scene script will (``studies.runs``);
     ``keep``: a finished row is also written to the study's kept folder (``studies.keep``)."""
     table = os.path.abspath(table)
@@ -570,7 +570,7 @@ def main(argv=None):
         p.add_argument("--out", help="results folder (default: the study's, else the current folder)")
         p.add_argument("--study", help="the study the table belongs to (default: its folder's)")
         p.add_argument("--script", help="the scene script (default: the study's, or the table's namesake)")
-        p.add_argument("--threads", type=int, default=1, help="OMP_NUM_THREADS of each row")
+        p.add_argument("--threads", type=int, default=R.ROW_OMP_THREADS, help="OMP_NUM_THREADS of each row")
         p.add_argument("--keep", action="store_true",
                        help="write each done row to the study's kept folder (studies.keep: commit it)")
     cmds["run"].add_argument("-e", "--executor", default="local", help=f"one of {sorted(EXECUTORS)}")

@@ -17,6 +17,10 @@ import numpy as np
 
 from base.constants import sphere_volume_m3
 
+# a study row's OpenMP threads unless the runner is told (``--threads``); files written before
+# runs recorded ``omp_threads`` ran on it
+ROW_OMP_THREADS = 1
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # study folder name -> kind (which summary) and which scene script the table drives
@@ -201,8 +205,7 @@ def load_run(path):
         run["wall_time_s"] = float(f.attrs.get("wall_time_s", np.nan))
         run["cpu_time_s"] = float(f.attrs.get("cpu_time_s", np.nan))
         run["static_reached"] = bool(f.attrs.get("static_reached", False))
-        # files written before runs recorded it ran on studies.runner's default, 1 thread
-        run["omp_threads"] = int(f.attrs.get("omp_threads", 1))
+        run["omp_threads"] = int(f.attrs.get("omp_threads", ROW_OMP_THREADS))
         for g in ("debris", "impact", "bonds", "net", "anchors"):
             run[g], run[g + "_attrs"] = _series(f, g)
         run["break_log"] = None
