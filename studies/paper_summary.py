@@ -11,11 +11,13 @@ files. A study's paper-scale rows are its ``paper.table`` (files in ``results_pa
 Each claim's verdict is ``studies.claims``' rule, applied to each scale's runs alone. Where a
 claim compares peak forces of single runs, each compared step (the two values' difference over
 their mean) is set against the packing-to-packing spread of the peak force ((max - min) / mean)
-of twins (the same case with the step changed by 1-2 %): the paper-scale twins
-(``studies/paper_twins`` with ``group1_slope``'s 35 deg row) once all have run, else the four
+of twins (the same case with the step changed by 1-2 %) at that scale's size: at the paper's
+geometry the paper-scale twins (``studies/paper_twins`` with ``group1_slope``'s 35 deg row)
+once all have run, else the reduced-scale ones; at the study preset the four
 `paper_fast`-numerics twins of the 1/3-scale accuracy-cost scene
-(``studies/accuracy_cost/kept_fast``, tags ``ff``, ``ffa``, ``ffb``, ``ffc``). A step smaller
-than that spread is not told apart from the scatter by one run per case.
+(``studies/accuracy_cost/kept_fast``, tags ``ff``, ``ffa``, ``ffb``, ``ffc``), the reduced scale
+whose scatter was measured. A step smaller than that spread is not told apart from the scatter
+by one run per case.
 """
 import argparse
 import glob
@@ -131,16 +133,8 @@ def scale_rows(study, scale, table):
     return rows, done, ""
 
 
-def twin_spreads():
-    """(spreads, which): {measure key: (max - min) / mean} over the paper-scale twins (the
-    paper_twins rows and their original) when all ran, else over the 1/3-scale paper_fast
-    twins; ({}, None) without either."""
-    rows, done, _ = rows_of(PAPER_TWINS[0], "params.table")
-    _, base, _ = rows_of(*PAPER_TWINS[1:3])
-    base = [r for r in base if r["desc"] == PAPER_TWINS[3]]
-    if rows and len(done) == len(rows) and base:
-        vals = np.array([[float(r["m"][k]) for k, _ in MEASURES] for r in base + done])
-        return {k: float(x) for (k, _), x in zip(MEASURES, spread(vals))}, f"paper_scale:{len(vals)}"
+def _reduced_scale_spreads():
+    """(spreads, which) over the 1/3-scale paper_fast twins; ({}, None) without them."""
     if not os.path.isdir(TWINS_DIR):
         return {}, None
     try:
@@ -148,6 +142,21 @@ def twin_spreads():
     except SystemExit:
         return {}, None
     return {k: float(x) for (k, _), x in zip(MEASURES, spread(vals))}, f"reference_scale:{len(vals)}"
+
+
+def twin_spreads():
+    """{scale: (spreads, which)} for the SCALES: {measure key: (max - min) / mean} over twins.
+    The paper's geometry: the paper-scale twins (the paper_twins rows and their original) when
+    all ran, else the reduced-scale ones; the study preset: the reduced-scale ones."""
+    reduced = _reduced_scale_spreads()
+    rows, done, _ = rows_of(PAPER_TWINS[0], "params.table")
+    _, base, _ = rows_of(*PAPER_TWINS[1:3])
+    base = [r for r in base if r["desc"] == PAPER_TWINS[3]]
+    paper = reduced
+    if rows and len(done) == len(rows) and base:
+        vals = np.array([[float(r["m"][k]) for k, _ in MEASURES] for r in base + done])
+        paper = {k: float(x) for (k, _), x in zip(MEASURES, spread(vals))}, f"paper_scale:{len(vals)}"
+    return {"paper": paper, "study": reduced}
 
 
 def relative_step(a, b):
@@ -187,7 +196,7 @@ def verdict_word(verdict):
     return verdict.split(" (")[0]
 
 
-def claim_rows(spreads):
+def claim_rows():
     """[(study, claim text, {scale: (Claim or None, done, n rows, table note)})], claims matched
     by text."""
     out = []
@@ -467,7 +476,22 @@ def fig_drag(out_dir, written, runs):
 # ---------------------------------------------------------------------------------------
 # the summary
 
-def render(spreads, which, written, out_dir):
+def spread_sentence(scale, spreads, which):
+    """What the twins' spread is, of which twins, for the column of ``scale``."""
+    kind, n = which.split(":")
+    source = (f"{n} twins at the paper's scale (`studies/paper_twins` and `group1_slope`'s 35 deg row)"
+              if kind == "paper_scale" else
+              f"{n} `paper_fast`-numerics twins of the 1/3-scale accuracy-cost scene (`studies/accuracy_cost/kept_fast`"
+              + ("; the paper-scale twins, `studies/paper_twins`, have not all run)" if scale == "paper" else ")"))
+    column = "at the paper's geometry" if scale == "paper" else "at the study preset"
+    return (f"Packing-to-packing spread of single runs {column} ((max - min) / mean of {source}): peak force "
+            f"{100 * spreads['peak_impact_N']:.0f} %, 50 ms peak {100 * spreads['peak_impact_smoothed_N']:.0f} %, "
+            f"stationary force {100 * spreads['stationary_impact_N']:.0f} %, retained fraction "
+            f"{100 * spreads['retained_fraction']:.1f} %, largest elongation {100 * spreads['max_elongation_m']:.0f} %.")
+
+
+def render(twins, written, out_dir):
+    """``twins``: twin_spreads()."""
     rel = lambda p: os.path.relpath(p, out_dir)  # noqa: E731
     out = ["# The paper beside this project, at the paper's geometry and at the study preset", "",
            "Generated by `/usr/bin/python3 -m studies.paper_summary` from the runs' HDF5 files alone "
@@ -475,28 +499,21 @@ def render(spreads, which, written, out_dir):
            "the `paper_fast` numerics (grain and wall moduli x 0.01, node spin inertia x 8; within the "
            "scatter of the quick numerics: `studies/accuracy_cost/reference_fast`); the study preset is "
            "the half-scale `study` preset, where the net is relatively four times stiffer.", ""]
-    if spreads:
-        scale, n = which.split(":")
-        source = (f"{n} twins at the paper's scale (`studies/paper_twins` and `group1_slope`'s 35 deg row)"
-                  if scale == "paper_scale" else
-                  f"{n} `paper_fast`-numerics twins of the 1/3-scale accuracy-cost scene (`studies/accuracy_cost/kept_fast`; "
-                  "the paper-scale twins, `studies/paper_twins`, have not all run)")
-        out += [f"Packing-to-packing spread of single runs ((max - min) / mean of {source}): peak force "
-                f"{100 * spreads['peak_impact_N']:.0f} %, 50 ms peak {100 * spreads['peak_impact_smoothed_N']:.0f} %, "
-                f"stationary force {100 * spreads['stationary_impact_N']:.0f} %, retained fraction "
-                f"{100 * spreads['retained_fraction']:.1f} %, largest elongation {100 * spreads['max_elongation_m']:.0f} %. "
-                "Every case below ran once (one seed): a peak-force step smaller than that spread is not told "
-                "apart from the scatter.", ""]
+    sentences = [spread_sentence(scale, *twins[scale]) for scale, _, _ in SCALES if twins[scale][0]]
+    if sentences:
+        out += [" ".join(sentences) + " Every case below ran once (one seed): a peak-force step smaller than "
+                "its scale's spread is not told apart from the scatter.", ""]
     out += ["## The paper's trends and numbers", "",
             "| study | the paper | ours at the paper's geometry | ours at the study preset | difference | why |",
             "|---|---|---|---|---|---|"]
-    for study, text, per in claim_rows(spreads):
+    sp, ss = twins["paper"][0], twins["study"][0]
+    for study, text, per in claim_rows():
         (cp, dp, np_, note_p), (cs, ds, ns, note_s) = per["paper"], per["study"]
         paper = text
         if text.startswith("Retained mass rises"):
             paper += " (" + ", ".join(f"{t}: {v} %" for t, v in PAPER["retained_percent"].items()) + ")"
-        notes = [scatter_note(text, d, spreads) if c is not None else "" for c, d in ((cp, dp), (cs, ds))]
-        out.append(f"| `{study}` | {paper} | {cell(cp, dp, np_, spreads, note_p)} | {cell(cs, ds, ns, spreads, note_s)} | "
+        notes = [scatter_note(text, d, s) if c is not None else "" for c, d, s in ((cp, dp, sp), (cs, ds, ss))]
+        out.append(f"| `{study}` | {paper} | {cell(cp, dp, np_, sp, note_p)} | {cell(cs, ds, ns, ss, note_s)} | "
                    f"{difference(cp, cs, notes)} | {WHY.get(text, '')} |")
     out += ["", "## Retained mass, Barriers I-III (phi 23.73 %, H2 1.06 m, 35 deg; Fig. 8b)", "",
             "SPEC's measure counts the grains upstream of the barrier's installed line; \"held\" adds those "
@@ -542,7 +559,7 @@ def render(spreads, which, written, out_dir):
     if missing:
         out += ["", f"Not run yet: {', '.join(missing)} (`studies/run_study.sh drag_law`; Koch-Hill is "
                 "`group1_slope/paper.table`'s 35 deg row)."]
-    effects = drag_effects(runs, spreads)
+    effects = drag_effects(runs, sp)     # the drag-law runs are at the paper's geometry
     if effects:
         out += [""] + effects
     out += ["", drag_advice(have)]
@@ -630,10 +647,9 @@ def summarize_paper(out_dir=OUT_DIR):
     fig_retained(out_dir, written)
     fig_trends(out_dir, written)
     fig_drag(out_dir, written, drag_runs())
-    spreads, which = twin_spreads()
     path = os.path.join(out_dir, "summary.md")
     with open(path, "w") as f:
-        f.write(render(spreads, which, written, out_dir))
+        f.write(render(twin_spreads(), written, out_dir))
     return path, written
 
 

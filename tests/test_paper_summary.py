@@ -153,3 +153,20 @@ def test_the_shared_row_has_the_parameters_of_the_rows_it_joins():
         for key in ("preset", "slope_deg", "barrier_type", "checkpoint_interval_s"):
             assert {p[key] for _, _, p, _ in g2} == {shared[key]}, key
         assert not any(p["fluid"] == "mixture" and p["solid_fraction"] == shared["solid_fraction"] for _, _, p, _ in g2)
+
+
+def test_each_scale_judges_its_steps_against_the_twins_of_its_own_size(monkeypatch):
+    """Paper-scale twins, once all ran, for the paper's geometry only; the study preset keeps the
+    reduced-scale twins' spread; until then both columns use the reduced-scale one."""
+    measures = [k for k, _ in P.MEASURES]
+    run = lambda desc, peak: {"desc": desc, "m": {k: (peak if k == "peak_impact_N" else 1.0) for k in measures}}  # noqa: E731
+    twins = [run("tw_a", 98.0), run("tw_b", 102.0)]
+    tables = {("paper_twins", "params.table"): (["a", "b"], twins),
+              ("group1_slope", "paper.table"): (["g1"], [run(P.PAPER_TWINS[3], 100.0)])}
+    monkeypatch.setattr(P, "rows_of", lambda study, table: (*tables[(study, table)], []))
+    monkeypatch.setattr(P, "_reduced_scale_spreads", lambda: ({"peak_impact_N": 0.45}, "reference_scale:4"))
+    got = P.twin_spreads()
+    assert got["paper"][0]["peak_impact_N"] == pytest.approx(4.0 / 100.0) and got["paper"][1] == "paper_scale:3"
+    assert got["study"] == ({"peak_impact_N": 0.45}, "reference_scale:4")
+    tables[("paper_twins", "params.table")] = (["a", "b", "c"], twins)        # one twin not run
+    assert P.twin_spreads()["paper"] == ({"peak_impact_N": 0.45}, "reference_scale:4")
