@@ -10,10 +10,11 @@ files. A study's paper-scale rows are its ``paper.table`` (files in ``results_pa
 
 Each claim's verdict is ``studies.claims``' rule, applied to each scale's runs alone. Where a
 claim compares peak forces of single runs, each compared step (the two values' difference over
-their mean) is set against the packing-to-packing spread of the peak force ((max - min) / mean)
-of twins (the same case with the step changed by 1-2 %) at that scale's size: at the paper's
-geometry the paper-scale twins (``studies/paper_twins`` with ``group1_slope``'s 35 deg row)
-once all have run, else the reduced-scale ones; at the study preset the four
+their mean) is set against the run-to-run spread of the peak force ((max - min) / mean) of
+twins (the same case with the step changed by 1-2 %, or packed from another seed) at that
+scale's size: at the paper's geometry the paper-scale twins (``studies/paper_twins``'
+``params.table`` with ``group1_slope``'s 35 deg row, once all have run, and whichever rows of
+its ``seeds.table`` have), else the reduced-scale ones; at the study preset the four
 `paper_fast`-numerics twins of the 1/3-scale accuracy-cost scene
 (``studies/accuracy_cost/kept_fast``, tags ``ff``, ``ffa``, ``ffb``, ``ffc``), the reduced scale
 whose scatter was measured. A step smaller than that spread is not told apart from the scatter
@@ -146,16 +147,18 @@ def _reduced_scale_spreads():
 
 def twin_spreads():
     """{scale: (spreads, which)} for the SCALES: {measure key: (max - min) / mean} over twins.
-    The paper's geometry: the paper-scale twins (the paper_twins rows and their original) when
-    all ran, else the reduced-scale ones; the study preset: the reduced-scale ones."""
+    The paper's geometry: the paper-scale step twins and their original when all ran, with the
+    other packings that ran; else the reduced-scale ones. The study preset: the reduced-scale ones."""
     reduced = _reduced_scale_spreads()
     rows, done, _ = rows_of(PAPER_TWINS[0], "params.table")
+    _, seeds, _ = rows_of(PAPER_TWINS[0], "seeds.table")
     _, base, _ = rows_of(*PAPER_TWINS[1:3])
     base = [r for r in base if r["desc"] == PAPER_TWINS[3]]
     paper = reduced
     if rows and len(done) == len(rows) and base:
-        vals = np.array([[float(r["m"][k]) for k, _ in MEASURES] for r in base + done])
-        paper = {k: float(x) for (k, _), x in zip(MEASURES, spread(vals))}, f"paper_scale:{len(vals)}"
+        vals = np.array([[float(r["m"][k]) for k, _ in MEASURES] for r in base + done + seeds])
+        paper = ({k: float(x) for (k, _), x in zip(MEASURES, spread(vals))},
+                 f"paper_scale:{len(base + done)}:{len(seeds)}")
     return {"paper": paper, "study": reduced}
 
 
@@ -478,13 +481,16 @@ def fig_drag(out_dir, written, runs):
 
 def spread_sentence(scale, spreads, which):
     """What the twins' spread is, of which twins, for the column of ``scale``."""
-    kind, n = which.split(":")
-    source = (f"{n} twins at the paper's scale (`studies/paper_twins` and `group1_slope`'s 35 deg row)"
+    kind, n, *seeds = which.split(":")
+    others = (f" and {seeds[0]} from other packings (`seeds.table`)" if seeds and int(seeds[0]) else
+              "; they share its packing, and none from another packing has run (`seeds.table`)")
+    source = (f"{n} runs of the 35 deg case at the paper's scale (`group1_slope`'s row and its step twins, "
+              f"`studies/paper_twins`{others})"
               if kind == "paper_scale" else
               f"{n} `paper_fast`-numerics twins of the 1/3-scale accuracy-cost scene (`studies/accuracy_cost/kept_fast`"
               + ("; the paper-scale twins, `studies/paper_twins`, have not all run)" if scale == "paper" else ")"))
     column = "at the paper's geometry" if scale == "paper" else "at the study preset"
-    return (f"Packing-to-packing spread of single runs {column} ((max - min) / mean of {source}): peak force "
+    return (f"Run-to-run spread of single runs {column} ((max - min) / mean of {source}): peak force "
             f"{100 * spreads['peak_impact_N']:.0f} %, 50 ms peak {100 * spreads['peak_impact_smoothed_N']:.0f} %, "
             f"stationary force {100 * spreads['stationary_impact_N']:.0f} %, retained fraction "
             f"{100 * spreads['retained_fraction']:.1f} %, largest elongation {100 * spreads['max_elongation_m']:.0f} %.")

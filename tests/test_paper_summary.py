@@ -156,17 +156,23 @@ def test_the_shared_row_has_the_parameters_of_the_rows_it_joins():
 
 
 def test_each_scale_judges_its_steps_against_the_twins_of_its_own_size(monkeypatch):
-    """Paper-scale twins, once all ran, for the paper's geometry only; the study preset keeps the
-    reduced-scale twins' spread; until then both columns use the reduced-scale one."""
+    """Paper-scale twins, once all step twins ran, for the paper's geometry only, with the other
+    packings that ran; the study preset keeps the reduced-scale twins' spread; until then both
+    columns use the reduced-scale one."""
     measures = [k for k, _ in P.MEASURES]
     run = lambda desc, peak: {"desc": desc, "m": {k: (peak if k == "peak_impact_N" else 1.0) for k in measures}}  # noqa: E731
     twins = [run("tw_a", 98.0), run("tw_b", 102.0)]
     tables = {("paper_twins", "params.table"): (["a", "b"], twins),
+              ("paper_twins", "seeds.table"): (["s1", "s2"], []),
               ("group1_slope", "paper.table"): (["g1"], [run(P.PAPER_TWINS[3], 100.0)])}
     monkeypatch.setattr(P, "rows_of", lambda study, table: (*tables[(study, table)], []))
     monkeypatch.setattr(P, "_reduced_scale_spreads", lambda: ({"peak_impact_N": 0.45}, "reference_scale:4"))
     got = P.twin_spreads()
-    assert got["paper"][0]["peak_impact_N"] == pytest.approx(4.0 / 100.0) and got["paper"][1] == "paper_scale:3"
+    assert got["paper"][0]["peak_impact_N"] == pytest.approx(4.0 / 100.0) and got["paper"][1] == "paper_scale:3:0"
     assert got["study"] == ({"peak_impact_N": 0.45}, "reference_scale:4")
-    tables[("paper_twins", "params.table")] = (["a", "b", "c"], twins)        # one twin not run
+    tables[("paper_twins", "seeds.table")] = (["s1", "s2"], [run("seed_1", 110.0)])   # another packing ran
+    got = P.twin_spreads()
+    assert got["paper"][0]["peak_impact_N"] == pytest.approx(12.0 / 102.5) and got["paper"][1] == "paper_scale:3:1"
+    assert "1 from other packings" in P.spread_sentence("paper", *got["paper"])
+    tables[("paper_twins", "params.table")] = (["a", "b", "c"], twins)        # one step twin not run
     assert P.twin_spreads()["paper"] == ({"peak_impact_N": 0.45}, "reference_scale:4")
