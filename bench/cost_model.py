@@ -13,7 +13,9 @@ and the waits for the solver, over its step-weighted mean interactions) and the 
 per grain (beyond the bonds), the exchange's time and the solver's step, each at the runs'
 sizes (interactions, grains, cells).
 The check predicts every run from its scene alone (steps, grains, bonds, exchanges, cells) and
-compares with its measured stepping wall time, whole and by part. Runs already in the results
+compares with its measured stepping wall time, whole and by part; the whole runs' checks go
+to the rates as ``whole_runs``, which describe() quotes beside its estimate of the same preset
+and fluid. Runs already in the results
 file are not rerun unless named with --only."""
 import argparse
 import json
@@ -165,7 +167,9 @@ def main():
     done = json.loads(RESULTS.read_text()) if RESULTS.exists() else {"threads": {}}
     os.makedirs(a.out_dir, exist_ok=True)
     overhead = json.loads((HERE / "dem_overhead_results.json").read_text())
-    rates_file = {"machine": f"{_cpu_model()}, {os.cpu_count()} cpus", "date": time.strftime("%Y-%m-%d"),
+    old = json.loads(RATES_PATH.read_text()) if RATES_PATH.exists() else {"threads": {}}
+    rates_file = {"machine": f"{_cpu_model()}, {os.cpu_count()} cpus",
+                  "date": old.get("date", time.strftime("%Y-%m-%d")) if a.fit else time.strftime("%Y-%m-%d"),
                   "bare_M_particle_steps_s": float(np.median(overhead["threads_1"]["bare_particle_steps_per_s"])) / 1e6,
                   "threads": {}}
     for threads in a.threads:
@@ -182,7 +186,14 @@ def main():
             continue
         records = list(mine["runs"].values())
         rates = fit(records)
-        mine.update(rates=rates, check=check(records, rates), date=time.strftime("%Y-%m-%d"))
+        date = time.strftime("%Y-%m-%d") if todo else mine.get("date", time.strftime("%Y-%m-%d"))
+        checked = check(records, rates)
+        # what describe() quotes beside its estimate of a case with a whole run checked here
+        rates["whole_runs"] = {f"{mine['runs'][n]['preset']} {mine['runs'][n]['fluid']}":
+                               {"run": n, "measured_wall_s": c["measured_wall_s"],
+                                "predicted_wall_s": c["predicted_wall_s"], "date": date}
+                               for n, c in checked.items() if not c["calibration"]}
+        mine.update(rates=rates, check=checked, date=date)
         rates_file["threads"][str(threads)] = mine["rates"]
         RESULTS.write_text(json.dumps(done, indent=2))
         for name, c in mine["check"].items():
@@ -192,7 +203,6 @@ def main():
             print(f"{threads} thread(s) {name:22s} measured {c['measured_wall_s']:8.0f} s predicted "
                   f"{c['predicted_wall_s']:8.0f} s ({100 * c['error']:+.1f} %; {parts})"
                   f"{' (calibration)' if c['calibration'] else ''}")
-    old = json.loads(RATES_PATH.read_text()) if RATES_PATH.exists() else {"threads": {}}
     rates_file["threads"] = {**old["threads"], **rates_file["threads"]}
     if "rows_beside" in old:       # bench/row_costs.py's, kept until it is rerun
         rates_file["rows_beside"] = old["rows_beside"]

@@ -73,8 +73,10 @@ def predicted_wall_s(rates, *, steps, grains, bonds, exchanges=0, cells=0):
     return wall
 
 
-def describe_cost(steps, grains, bonds, exchanges=0, cells=0, n_threads=None):
-    """'expected about N min (...)', or why no estimate can be given."""
+def describe_cost(steps, grains, bonds, exchanges=0, cells=0, n_threads=None, case=None):
+    """'expected about N min (...)', or why no estimate can be given. ``case`` ("<preset>
+    <fluid>"): where a whole run of it was checked against its estimate (bench/cost_model.py's
+    ``whole_runs``), how far off that estimate was."""
     measured = load_rates()
     n = threads() if n_threads is None else n_threads
     if measured is None or str(n) not in measured["threads"]:
@@ -84,6 +86,10 @@ def describe_cost(steps, grains, bonds, exchanges=0, cells=0, n_threads=None):
     text = (f"expected about {math.ceil(wall / 60)} min on {n} thread(s) at the rates measured on "
             f"{measured['machine']} ({measured['date']}; bare YADE {measured['bare_M_particle_steps_s']:.2g} M "
             f"particle-steps/s there), alone")
+    whole = measured["threads"][str(n)].get("whole_runs", {}).get(case)
+    if whole:
+        text += (f"; a whole `{case}` run alone took {whole['measured_wall_s'] / whole['predicted_wall_s']:.1f}x "
+                 f"its estimate there ({whole['measured_wall_s'] / 60:.0f} min, {whole['date']})")
     beside = measured.get("rows_beside", {}).get(str(n))
     if beside:
         text += (f"; whole study rows run two at once took {beside['median']:.1f}x their scene's run alone "

@@ -155,7 +155,9 @@ def scene_from_params(p):
                        checkpoint_interval_s=p["checkpoint_interval_s"]))
 
 
-def describe(built):
+def describe(built, case=None):
+    """The scene's size, step and expected cost; ``case`` ("<preset> <fluid>") for the checks of
+    whole runs of it (sim.cost.describe_cost)."""
     from .cost import describe_cost
     steps = math.ceil(built.scene.run.end_time_s / built.dt_s)
     grains = len(built.debris.ids)
@@ -164,6 +166,6 @@ def describe(built):
     coupled = built.coupling is not None
     cost = describe_cost(steps, grains, bonds,
                          exchanges=steps // built.coupling_interval_steps if coupled else 0,
-                         cells=built.coupling.mesh.n_cells if coupled else 0)
+                         cells=built.coupling.mesh.n_cells if coupled else 0, case=case)
     return (f"{grains} grains, {nodes} barrier nodes, {bonds} bonds; "
             f"dt = {built.dt_s:.3g} s (limit {built.dt_limit_s:.3g} s), {steps} steps, {cost}")

@@ -54,3 +54,15 @@ def test_describe_quotes_what_rows_two_at_once_took(monkeypatch):
     assert "took 2.6x" in text and "median of 15, 0.6-11.6x" in text
     measured["threads"]["2"] = RATES                                 # none measured on 2 threads
     assert "two at once" not in cost.describe_cost(100_000, 100, 100, n_threads=2)
+
+
+def test_describe_quotes_how_far_off_a_whole_run_of_the_same_case_was(monkeypatch):
+    whole = {"paper_fast mixture": {"run": "paper_fast_mixture", "measured_wall_s": 3_000.0,
+                                    "predicted_wall_s": 1_500.0, "date": "2026-12-21"}}
+    measured = {"machine": "a cpu", "date": "2026-12-21", "bare_M_particle_steps_s": 2.5,
+                "threads": {"2": dict(RATES, whole_runs=whole)}}
+    monkeypatch.setattr(cost, "load_rates", lambda path=None: measured)
+    text = cost.describe_cost(100_000, 100, 100, n_threads=2, case="paper_fast mixture")
+    assert "a whole `paper_fast mixture` run alone took 2.0x its estimate there (50 min, 2026-12-21)" in text
+    assert "whole" not in cost.describe_cost(100_000, 100, 100, n_threads=2, case="quick dry")
+    assert "whole" not in cost.describe_cost(100_000, 100, 100, n_threads=2)

@@ -19,6 +19,7 @@ if params["resume"] and os.path.isfile(paths(scene)[1]):
     print(f"[debris_impact] resumed from {paths(scene)[0]} at t = {built.clock.resumed_at_s:.6g} s", flush=True)
 else:
     built = build(scene)
-print(f"[debris_impact] preset {params['preset']}: {debris_impact.describe(built)}", flush=True)
+case = f"{params['preset']} {params['fluid']}"
+print(f"[debris_impact] preset {params['preset']}: {debris_impact.describe(built, case=case)}", flush=True)
 wall = run(built)
 print(f"[debris_impact] done: wall {wall:.1f} s -> {scene.outputs.h5_path}", flush=True)
