@@ -26,6 +26,7 @@ import time
 
 from bench.paper_profile import ensure_states
 
+PHASES = ("flow", "impact")                # bench.paper_profile's first two states
 DEFAULT = -0.5                             # YADE's InsertionSortCollider.verletDist
 DISTANCES = (DEFAULT, 0.005, 0.0075, 0.01)
 
@@ -50,11 +51,11 @@ def main(argv=None):
     ap.add_argument("--window-steps", type=int, default=1500)
     a = ap.parse_args(argv)
     states = a.states or tempfile.mkdtemp(prefix="collider_verlet_pp_")
-    phases = ensure_states("paper_fast", states)
+    ensure_states("paper_fast", states)
     results = {"date": time.strftime("%Y-%m-%d %H:%M"), "cpus": os.cpu_count(), "omp_threads": 1,
                "load_average_1min_at_start": os.getloadavg()[0],
                "repeats": a.repeats, "window_steps": a.window_steps, "phases": {}}
-    for k, phase in enumerate(phases):
+    for k, phase in enumerate(PHASES):
         reps = {v: [] for v in DISTANCES}
         for _ in range(a.repeats):               # interleaved: the host's speed drifts
             for v in DISTANCES:

@@ -66,15 +66,12 @@ def prepare(preset, out_dir, times_s):
     print(json.dumps({"prepared": list(times_s)}))
 
 
-def ensure_states(preset, states, phases=("flow", "impact")):
-    """Prepare ``phases`` (the first ones of PHASE_TIMES_S) at ``states``_<k> unless all are
-    there, in a 1-thread process; the state folder of each, by phase."""
-    names = list(PHASE_TIMES_S)[:len(phases)]
-    assert list(phases) == names, f"phases {phases}: must be the first of {list(PHASE_TIMES_S)}"
-    if not all(os.path.isdir(f"{states}_{k}") for k in range(len(names))):
+def ensure_states(preset, states, times_s=(PHASE_TIMES_S["flow"], PHASE_TIMES_S["impact"])):
+    """Prepare the states at ``times_s`` (``states``_0, _1, ...) unless all are there, in a
+    1-thread process."""
+    if not all(os.path.isdir(f"{states}_{k}") for k in range(len(times_s))):
         os.makedirs(states, exist_ok=True)
-        _in_process(1, f"prepare({preset!r}, {states!r}, {[PHASE_TIMES_S[n] for n in names]!r})")
-    return {n: f"{states}_{k}" for k, n in enumerate(names)}
+        _in_process(1, f"prepare({preset!r}, {states!r}, {list(times_s)!r})")
 
 
 def measure(preset, out_dir, phase, variant, steps, verlet_dist=None):
@@ -187,9 +184,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     base = a.states or tempfile.mkdtemp(prefix="paper_profile_")
     phases = {"flow": a.flow_s, "impact": a.impact_s, "deposit": a.deposit_s}
-    if not all(os.path.isdir(f"{base}_{k}") for k in range(len(phases))):
-        os.makedirs(base, exist_ok=True)
-        _in_process(1, f"prepare({a.preset!r}, {base!r}, {list(phases.values())!r})")
+    ensure_states(a.preset, base, list(phases.values()))
     if a.prepare_only:
         return
     before = json.loads(pathlib.Path(a.out).read_text()) if a.phases and os.path.exists(a.out) else {}
