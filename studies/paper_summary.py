@@ -482,10 +482,11 @@ def fig_drag(out_dir, written, runs):
 def spread_sentence(scale, spreads, which):
     """What the twins' spread is, of which twins, for the column of ``scale``."""
     kind, n, *seeds = which.split(":")
-    others = (f" and {seeds[0]} from other packings (`seeds.table`)" if seeds and int(seeds[0]) else
-              "; they share its packing, and none from another packing has run (`seeds.table`)")
-    source = (f"{n} runs of the 35 deg case at the paper's scale (`group1_slope`'s row and its step twins, "
-              f"`studies/paper_twins`{others})"
+    n_seeds = int(seeds[0]) if seeds else 0
+    others = (f", and {n_seeds} packed from another seed (`seeds.table`)" if n_seeds else
+              ", which share its packing; none packed from another seed has run (`seeds.table`)")
+    source = (f"{int(n) + n_seeds} runs of the 35 deg case at the paper's scale: `group1_slope`'s row, its "
+              f"{int(n) - 1} step twins (`studies/paper_twins`){others}"
               if kind == "paper_scale" else
               f"{n} `paper_fast`-numerics twins of the 1/3-scale accuracy-cost scene (`studies/accuracy_cost/kept_fast`"
               + ("; the paper-scale twins, `studies/paper_twins`, have not all run)" if scale == "paper" else ")"))

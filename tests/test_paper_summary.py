@@ -173,6 +173,7 @@ def test_each_scale_judges_its_steps_against_the_twins_of_its_own_size(monkeypat
     tables[("paper_twins", "seeds.table")] = (["s1", "s2"], [run("seed_1", 110.0)])   # another packing ran
     got = P.twin_spreads()
     assert got["paper"][0]["peak_impact_N"] == pytest.approx(12.0 / 102.5) and got["paper"][1] == "paper_scale:3:1"
-    assert "1 from other packings" in P.spread_sentence("paper", *got["paper"])
+    assert "4 runs of the 35 deg case at the paper's scale: `group1_slope`'s row, its 2 step twins " \
+           "(`studies/paper_twins`), and 1 packed from another seed" in P.spread_sentence("paper", *got["paper"])
     tables[("paper_twins", "params.table")] = (["a", "b", "c"], twins)        # one step twin not run
     assert P.twin_spreads()["paper"] == ({"peak_impact_N": 0.45}, "reference_scale:4")
