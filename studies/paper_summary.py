@@ -584,7 +584,7 @@ def render(twins, written, out_dir):
     out += [f"| `{preset}` | {n} | {w / 3600:.2f} | {c / 3600:.2f} |" for preset, (n, w, c) in spent.items()]
     per_threads = ", ".join(f"{n} on {t} OpenMP thread{'s' * (t > 1)}" for t, n in sorted(threads.items()))
     out += ["", f"Runs by their files' `omp_threads` (files that predate it ran on the runner's default, {R.ROW_OMP_THREADS}): "
-            f"{per_threads}. Each ran with its solver beside it, the 1-thread rows two at once on 2 cores; "
+            f"{per_threads}. Each mixture ran with its solver beside it, the 1-thread rows two at once on 2 cores; "
             "the solver's CPU is not in the YADE column.", "", "## Figures", ""]
     out += [f"- `{rel(p)}`" for p in written]
     return "\n".join(out) + "\n"
