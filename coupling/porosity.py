@@ -218,7 +218,19 @@ def divided_weights(mesh, positions_m, radii_m, n_samples=DEFAULT_N_SAMPLES):
 def _ball_marginal(x):
     """Share of the unit ball below the plane at x (its marginal CDF (2 + 3x - x^3)/4)."""
     x = np.clip(x, -1.0, 1.0)
-    return (2.0 + 3.0 * x - x ** 3) / 4.0
+    return 0.5 + x * (0.75 - 0.25 * x * x)
+
+
+def _product_rows(share, nx, ny):
+    """(row, flat cell offset, weight) of the nonzero products of per-axis slab shares
+    ``share`` (G, m, 3), row-major (by particle) with z fastest."""
+    k = np.arange(share.shape[1])
+    w = (share[:, :, None, None, 0] * share[:, None, :, None, 1]
+         * share[:, None, None, :, 2]).reshape(len(share), share.shape[1] ** 3)
+    a, b, c = np.meshgrid(k, k, k, indexing="ij")
+    offset = (a + nx * (b + ny * c)).ravel()
+    row, loc = np.nonzero(w > 0.0)
+    return row, offset[loc], w[row, loc]
 
 
 def cap_weights(mesh, positions_m, radii_m):
@@ -234,29 +246,29 @@ def cap_weights(mesh, positions_m, radii_m):
     n_xyz = np.array(mesh.n_cells_xyz)
     nx, ny, _ = mesh.n_cells_xyz
     base = mesh.flat_index(lo)
-    rows_p, rows_c, rows_w = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)], [np.zeros(0)]
-    for m in np.unique(span):
+    # a sphere within two slabs of every axis is cut by one face per axis, the one above its
+    # lowest slab: its share below that face is the whole slab's (none past the last cell)
+    g = np.flatnonzero(span <= 2)
+    above = lo[g] + 1
+    below = np.where(above >= n_xyz, 1.0, _ball_marginal((origin + above * size - pi[g]) / ri[g, None]))
+    row, offset, w = _product_rows(np.stack([below, 1.0 - below], axis=1), nx, ny)
+    rows_p, rows_c, rows_w = [idx[g[row]]], [base[g[row]] + offset], [w]
+    for m in np.unique(span[span > 2]):
         g = np.flatnonzero(span == m)
-        k = np.arange(int(m) + 1)
-        faces = lo[g, None, :] + k[None, :, None]                      # (G, m + 1, 3) slab faces
+        faces = lo[g, None, :] + np.arange(int(m) + 1)[None, :, None]   # (G, m + 1, 3) slab faces
         # the mesh's outer faces move to infinity: the part of a sphere pressed into a wall
-        # stays in the boundary cell
+        # stays in the boundary cell, and the slabs past it get none
         x = np.where(faces <= 0, -np.inf, np.where(faces >= n_xyz, np.inf, origin + faces * size))
-        below = _ball_marginal((x - pi[g, None, :]) / ri[g, None, None])
-        share = np.diff(below, axis=1)                                 # (G, m, 3)
-        share[faces[:, 1:] > n_xyz] = 0.0                              # past the last cell
-        w = (share[:, :, None, None, 0] * share[:, None, :, None, 1]
-             * share[:, None, None, :, 2]).reshape(len(g), -1)         # (G, m^3), z fastest
-        a, b, c = np.meshgrid(k[:-1], k[:-1], k[:-1], indexing="ij")
-        offset = (a + nx * (b + ny * c)).ravel()                       # flat offsets in w's order
-        row, loc = np.nonzero(w > 0.0)
+        share = np.diff(_ball_marginal((x - pi[g, None, :]) / ri[g, None, None]), axis=1)   # (G, m, 3)
+        row, offset, w = _product_rows(share, nx, ny)
         rows_p.append(idx[g[row]])
-        rows_c.append(base[g[row]] + offset[loc])
-        rows_w.append(w[row, loc])
-    part = np.concatenate(rows_p)
-    order = np.argsort(part, kind="stable")
-    return CellWeights(part[order], np.concatenate(rows_c)[order], np.concatenate(rows_w)[order],
-                       p.shape[0], mesh.n_cells, inside)
+        rows_c.append(base[g[row]] + offset)
+        rows_w.append(w)
+    part, cell, weight = (np.concatenate(rows) for rows in (rows_p, rows_c, rows_w))
+    if len(rows_p) > 1:     # each group is in particle order, not their concatenation
+        order = np.argsort(part, kind="stable")
+        part, cell, weight = part[order], cell[order], weight[order]
+    return CellWeights(part, cell, weight, p.shape[0], mesh.n_cells, inside)
 
 
 @dataclass(frozen=True)

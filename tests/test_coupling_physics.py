@@ -254,6 +254,29 @@ def test_caps_slabs_of_a_sphere_larger_than_a_cell_are_exact():
             assert slab[m] == pytest.approx(exact, abs=1e-12), (axis, m)
 
 
+def test_caps_of_narrow_and_wide_spheres_in_one_call_have_exact_slabs():
+    """Spheres within two cells of each axis and spheres wider than that (weighed apart),
+    some pressed into the walls, in one call: each particle's rows in particle order, and its
+    share in every slab of every axis the exact one (a wall's outside goes to its cell)."""
+    from coupling.porosity import cap_weights
+    mesh = BoxMesh((1.0, 0.8, 0.6), (5, 4, 3))                       # 0.2 m cells
+    rng = np.random.default_rng(3)
+    r = rng.permutation(np.concatenate([rng.uniform(0.02, 0.1, 30), rng.uniform(0.15, 0.4, 10)]))
+    p = rng.uniform(0.0, 1.0, (40, 3)) * np.array(mesh.size_m)
+    w = cap_weights(mesh, p, r)
+    assert np.all(np.diff(w.particle) >= 0)
+    n = mesh.n_cells_xyz
+    k, j, i = np.unravel_index(w.cell, (n[2], n[1], n[0]))
+    for particle in range(40):
+        rows = w.particle == particle
+        for axis, slab_of in ((0, i), (1, j), (2, k)):
+            slab = np.bincount(slab_of[rows], w.weight[rows], minlength=n[axis])
+            faces = 0.2 * np.arange(n[axis] + 1.0)
+            faces[0], faces[-1] = -np.inf, np.inf
+            h = np.clip((faces - p[particle, axis]) / r[particle], -1.0, 1.0)
+            assert slab == pytest.approx(cap_fraction(h[:-1]) - cap_fraction(h[1:]), abs=1e-12)
+
+
 def test_caps_change_continuously_as_a_sphere_moves():
     """Issue 16: a creeping grain's eps_f must not step. Moving a sphere by dx changes each
     caps weight by at most max|dF/dx| dx / r = 0.75 dx / r summed over the axes it moves
