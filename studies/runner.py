@@ -241,6 +241,14 @@ def resumes(row, log):
     return True
 
 
+def row_env(batch, threads):
+    """The environment of a row's scene process: its table line (YADE_BATCH), its OpenMP
+    threads, and this checkout first on the path: the row runs this checkout's code, not
+    whichever one the last `make setup` put in /usr/bin/python3's .pth."""
+    path = os.pathsep.join(p for p in (R.REPO, os.environ.get("PYTHONPATH")) if p)
+    return dict(os.environ, YADE_BATCH=batch, OMP_NUM_THREADS=str(threads), PYTHONPATH=path)
+
+
 def run_row(row, stop=None):
     """Run (or skip, or resume) one row; returns a dict with its ``status`` (done, skipped,
     failed, stopped), timings (``wall_s`` of this call, ``child_wall_s`` of the scene process)
@@ -263,7 +271,7 @@ def run_row(row, stop=None):
             log.write(f"[runner] {row.table}:{row.line} on {host} (pid {os.getpid()}), "
                       f"{'resumed from ' + row.checkpoint if resume else 'from the start'}\n")
             log.flush()
-            env = dict(os.environ, YADE_BATCH=batch, OMP_NUM_THREADS=str(row.threads))
+            env = row_env(batch, row.threads)
             c0 = time.time()
             proc = subprocess.Popen([PYTHON, row.script], cwd=row.out_dir, env=env, stdin=subprocess.DEVNULL,
                                     stdout=log, stderr=subprocess.STDOUT, pass_fds=(lock.fileno(),),
@@ -400,7 +408,8 @@ class NoneExecutor:
     def run(self, plan_, progress_s):
         for r in plan_.rows:
             print(f"[runner] line {r.line} ({r.description}): {row_state(r)}; cd {shlex.quote(r.out_dir)} && "
-                  f"YADE_BATCH={shlex.quote(r.table)}:{r.line} OMP_NUM_THREADS={r.threads} {PYTHON} {shlex.quote(r.script)}")
+                  f"YADE_BATCH={shlex.quote(r.table)}:{r.line} OMP_NUM_THREADS={r.threads} PYTHONPATH={shlex.quote(R.REPO)} "
+                  f"{PYTHON} {shlex.quote(r.script)}")
         return None
 
 

@@ -125,6 +125,18 @@ def test_a_failed_row_is_reported_and_the_others_go_on(tmp_path):
     assert "1 failed" in stdout
 
 
+def test_a_row_runs_the_code_of_the_runners_checkout(tmp_path, monkeypatch):
+    """Two checkouts on one machine share /usr/bin/python3's .pth (the last `make setup` wins):
+    a row's process imports the checkout whose runner started it, not the other one."""
+    other = tmp_path / "other_checkout"
+    (other / "sim").mkdir(parents=True)
+    (other / "sim" / "__init__.py").write_text("")
+    monkeypatch.setenv("PYTHONPATH", str(other))     # ahead of any .pth, as the other checkout's would be
+    out = subprocess.run([runner.PYTHON, "-c", "import sim; print(sim.__file__)"], cwd=tmp_path, text=True,
+                         capture_output=True, env=runner.row_env("table:1", 1), check=True).stdout
+    assert out.strip() == os.path.join(R.REPO, "sim", "__init__.py")
+
+
 def test_unknown_executor_lists_the_valid_ones():
     with pytest.raises(ParameterError, match=r"'dask', 'local', 'none', 'slurm'"):
         runner.executor("yade-batch")
