@@ -74,11 +74,12 @@ def ensure_states(preset, states, times_s=(PHASE_TIMES_S["flow"], PHASE_TIMES_S[
         _in_process(1, f"prepare({preset!r}, {states!r}, {list(times_s)!r})")
 
 
-def measure(preset, out_dir, phase, variant, steps, verlet_dist=None):
+def measure(preset, out_dir, phase, variant, steps, verlet_dist=None, interval_steps=None):
     """One window of ``variant`` ('project' or 'bare') from checkpoint ``phase`` of
     ``prepare``: put back in ``out_dir`` (the scene names its folder). ``verlet_dist``: the
     collider's ``verletDist`` for the window (YADE's meaning: < 0 a multiple of the smallest
-    sphere's radius, > 0 a length in m), the scene's if None."""
+    sphere's radius, > 0 a length in m), the scene's if None. ``interval_steps``: the DEM steps
+    between two exchanges from the resumed state on, the scene's if None."""
     from yade import O
     from sim.checkpoint import resume
     shutil.rmtree(out_dir)
@@ -90,9 +91,12 @@ def measure(preset, out_dir, phase, variant, steps, verlet_dist=None):
     collider = O.labeledEngine("collider")
     if verlet_dist is not None:
         collider.verletDist = verlet_dist
+    if interval_steps is not None:       # the state stands at an exchange: the next is that far on
+        built.coupling_interval_steps = interval_steps
+        O.labeledEngine("fluid_coupling").iterPeriod = interval_steps
     unit = built.coupling_interval_steps
     O.run(unit, True)                      # one exchange, so the solver is warm (and the bounds redone)
-    wall0 = dict(built.coupling.wall)
+    wall0, exchanges0 = dict(built.coupling.wall), built.coupling.exchanges
     O.timingEnabled = True
     for e in O.engines:
         e.execTime, e.execCount = 0, 0
@@ -105,7 +109,8 @@ def measure(preset, out_dir, phase, variant, steps, verlet_dist=None):
     out = {"variant": variant, "time_s": O.time, "steps": steps, "wall_s": wall, "bodies": bodies,
            "interactions": len(O.interactions), "real_interactions": O.interactions.countReal(),
            "particle_steps_per_s": bodies * steps / wall, "dt_s": O.dt,
-           "coupling_interval_steps": unit, "verlet_dist": collider.verletDist,
+           "coupling_interval_steps": unit, "exchanges": built.coupling.exchanges - exchanges0,
+           "verlet_dist": collider.verletDist,
            "sorts_per_100_steps": 100.0 * (collider.numAction - sorts0) / steps,
            "engines_s": {e.label: e.execTime * 1e-9 for e in O.engines if e.label},
            "coupling_s": {k: built.coupling.wall[k] - wall0[k] for k in wall0}}

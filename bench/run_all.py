@@ -11,6 +11,7 @@
 - paper_profile: where a paper-scale coupled run's time goes, flow and impact, against bare YADE;
 - wait_policy: YADE's OpenMP threads spinning against sleeping, coupled (paper scale) and dry;
 - collider_verlet: the collider's Verlet distance at the paper's scale, flow and impact (bare YADE);
+- coupling_interval: a longer coupling interval at the paper's scale, flow and impact (coupled, 2 threads);
 - step_bounds: which contact or the net bounds the step at the paper's scale;
 - coupling_shares: where a coupled run's wall time goes (the `study` preset's mixture run);
 - smoothing: what each smoothing model of the exchange fields costs per exchange (paper mesh);
@@ -83,6 +84,8 @@ PARTS = {
     "wait_policy": lambda: (_module("wait_policy"), json.loads((BENCH / "wait_policy_results.json").read_text()))[1],
     "collider_verlet": lambda: (_module("collider_verlet"),
                                 json.loads((BENCH / "collider_verlet_results.json").read_text()))[1],
+    "coupling_interval": lambda: (_module("coupling_interval"),
+                                  json.loads((BENCH / "coupling_interval_results.json").read_text()))[1],
     "step_bounds": lambda: (_module("step_bounds"), json.loads((BENCH / "step_bounds_results.json").read_text()))[1],
     "coupling_shares": lambda: (_module("coupling_shares", "study", "0.15"),
                                 json.loads((BENCH / "coupling_results.json").read_text()))[1],
