@@ -30,7 +30,7 @@ import sys
 import numpy as np
 
 from . import runs as R
-from .claims import NA, PAPER
+from .claims import NA, PAPER, THRESHOLD_PHI
 from .formatting import fmt
 from .kinds import STUDY_KINDS
 from .kinds._plot import plt, savefig
@@ -185,7 +185,39 @@ def peak_steps(text, done):
     return None
 
 
+LEVEL_OFF = re.compile(r"^(Normalised peak force|Retained mass) \((mixture|dry)\) grows with solid fraction up to")
+
+
+def level_change(text, done):
+    """(label, relative change, spread key) of a level-off claim's value from the last run at
+    or below the threshold (the pivot) to the highest solid fraction, or None. A normalised
+    peak force scatters as the peak force does (its F_T is fixed by the scene)."""
+    m = LEVEL_OFF.match(text)
+    if not m:
+        return None
+    rs = sorted((r for r in done if r["p"]["fluid"] == m.group(2)), key=lambda r: r["p"]["solid_fraction"])
+    below = [r for r in rs if r["p"]["solid_fraction"] <= THRESHOLD_PHI + 1e-9]
+    if not below or rs[-1] is below[-1]:
+        return None
+    if m.group(1) == "Retained mass":
+        key, value = "retained_fraction", lambda r: r["m"]["retained_fraction"]
+    else:
+        key, value = "peak_impact_N", lambda r: r["m"]["peak_impact_N"] / r["m"]["F_T_N"]
+    a, b = below[-1], rs[-1]
+    change = (value(b) - value(a)) / (0.5 * (value(a) + value(b)))
+    return f"{100 * a['p']['solid_fraction']:.2f} -> {100 * b['p']['solid_fraction']:.2f} %", change, key
+
+
 def scatter_note(text, done, spreads):
+    level = level_change(text, done)
+    if level is not None:
+        label, change, key = level
+        if key not in spreads:
+            return ""
+        where = "within" if abs(change) < spreads[key] else "beyond"
+        return (f"above the threshold {label}: {100 * change:+.1f} % against the twins' spread of the "
+                f"{'retained fraction' if key == 'retained_fraction' else 'peak force'} {100 * spreads[key]:.1f} %: "
+                f"{where} the scatter")
     steps = peak_steps(text, done)
     if not steps or "peak_impact_N" not in spreads:
         return ""

@@ -43,6 +43,25 @@ def test_peak_steps_against_the_spread():
     assert P.peak_steps("Stationary impact force grows with slope angle", done) is None
 
 
+def test_level_off_change_above_the_threshold_against_the_spread():
+    def run(phi, fluid, peak, f_t, retained):
+        return {"p": {"solid_fraction": phi, "fluid": fluid},
+                "m": {"peak_impact_N": peak, "F_T_N": f_t, "retained_fraction": retained}}
+    done = [run(0.2373, "mixture", 150.0, 100.0, 0.2), run(0.4983, "mixture", 320.0, 200.0, 0.4),
+            run(0.6041, "mixture", 372.0, 240.0, 0.5), run(0.6041, "dry", 10.0, 240.0, 0.9)]
+    text = "Normalised peak force (mixture) grows with solid fraction up to ~55 %, then levels off"
+    label, change, key = P.level_change(text, done)
+    # 1.6 at the pivot (49.83 %), 1.55 at 60.41 %: (1.55 - 1.6) / 1.575
+    assert label == "49.83 -> 60.41 %" and key == "peak_impact_N" and change == pytest.approx(-0.05 / 1.575)
+    assert "within the scatter" in P.scatter_note(text, done, {"peak_impact_N": 0.04})
+    assert "beyond the scatter" in P.scatter_note(text, done, {"peak_impact_N": 0.03})
+    retained = "Retained mass (mixture) grows with solid fraction up to ~55 %, then levels off"
+    assert P.level_change(retained, done)[1:] == (pytest.approx(0.1 / 0.45), "retained_fraction")
+    # the dry runs have none at or below the threshold: nothing to compare
+    assert P.level_change("Retained mass (dry) grows with solid fraction up to ~55 %, then levels off", done) is None
+    assert P.level_change("Peak impact force grows with slope angle", done) is None
+
+
 def test_readme_block_is_replaced_between_its_marks(tmp_path, monkeypatch):
     start, end = P.README_MARKS
     path = tmp_path / "README.md"
