@@ -18,13 +18,12 @@ import argparse
 import json
 import os
 import pathlib
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
-from bench.paper_profile import ensure_states
+from bench.paper_profile import against_reference, ensure_states
 
 PHASES = ("flow", "impact")                # bench.paper_profile's first two states
 DEFAULT = -0.5                             # YADE's InsertionSortCollider.verletDist
@@ -62,14 +61,12 @@ def main(argv=None):
                 reps[v].append(_window(states, k, v, a.window_steps))
         rows = {}
         for v, ws in reps.items():
-            med = sorted(ws, key=lambda w: w["wall_ms_step"])[len(ws) // 2]
-            ratios = sorted(w["wall_ms_step"] / d["wall_ms_step"] for w, d in zip(ws, reps[DEFAULT]))
-            rows[str(v)] = {**med, "wall_ms_step_all": [w["wall_ms_step"] for w in ws],
-                            "over_default": statistics.median(ratios), "over_default_range": [ratios[0], ratios[-1]]}
+            med, ratio, (lo, hi) = against_reference(ws, reps[DEFAULT])
+            rows[str(v)] = {**med, "over_default": ratio, "over_default_range": [lo, hi]}
             print(f"[collider_verlet] {phase} verlet {med['verlet_m'] * 1e3:.1f} mm: {med['wall_ms_step']:.2f} ms a step "
                   f"(collider {med['collider_ms_step']:.2f}, contacts {med['interactions_ms_step']:.2f}), "
                   f"{med['sorts_per_100_steps']:.1f} sorts per 100 steps, {med['pairs']} pairs; "
-                  f"over the default {rows[str(v)]['over_default']:.3f} ({ratios[0]:.2f}-{ratios[-1]:.2f})", flush=True)
+                  f"over the default {rows[str(v)]['over_default']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
         results["phases"][phase] = rows
     pathlib.Path(__file__).with_name("collider_verlet_results.json").write_text(json.dumps(results, indent=2) + "\n")
 

@@ -18,13 +18,12 @@ import argparse
 import json
 import os
 import pathlib
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
-from bench.paper_profile import ensure_states
+from bench.paper_profile import against_reference, ensure_states
 
 PHASES = ("flow", "impact")                # bench.paper_profile's first two states
 THREADS = 2
@@ -63,14 +62,12 @@ def main(argv=None):
                 reps[v].append(_window(states, PHASES.index(phase), v, a.window_steps))
         rows = {}
         for v, ws in reps.items():
-            med = sorted(ws, key=lambda w: w["wall_ms_step"])[len(ws) // 2]
-            ratios = sorted(w["wall_ms_step"] / d["wall_ms_step"] for w, d in zip(ws, reps[None]))
+            med, ratio, (lo, hi) = against_reference(ws, reps[None])
             name = "automatic" if v is None else str(v)
-            rows[name] = {**med, "wall_ms_step_all": [w["wall_ms_step"] for w in ws],
-                          "over_automatic": statistics.median(ratios), "over_automatic_range": [ratios[0], ratios[-1]]}
+            rows[name] = {**med, "over_automatic": ratio, "over_automatic_range": [lo, hi]}
             print(f"[coupling_interval] {phase} every {med['interval_steps']} steps: {med['wall_ms_step']:.2f} ms a step, "
                   f"{med['exchanges']} exchanges taking {med['exchange_and_gather_s']:.1f} s, the solver {med['solver_s']:.1f} s "
-                  f"beside; over the automatic {rows[name]['over_automatic']:.3f} ({ratios[0]:.2f}-{ratios[-1]:.2f})", flush=True)
+                  f"beside; over the automatic {rows[name]['over_automatic']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
         results["phases"][phase] = rows
     pathlib.Path(__file__).with_name("coupling_interval_results.json").write_text(json.dumps(results, indent=2) + "\n")
 

@@ -24,6 +24,7 @@ import math
 import os
 import pathlib
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -125,6 +126,15 @@ def _in_process(threads, call):
     proc = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
                           env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
     return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def against_reference(windows, reference):
+    """The median window of ``windows`` (by ``wall_ms_step``) with every repeat's wall time, and
+    the median and range of each repeat's ratio to ``reference``'s window of the same repeat."""
+    med = sorted(windows, key=lambda w: w["wall_ms_step"])[len(windows) // 2]
+    ratios = sorted(w["wall_ms_step"] / r["wall_ms_step"] for w, r in zip(windows, reference))
+    return ({**med, "wall_ms_step_all": [w["wall_ms_step"] for w in windows]},
+            statistics.median(ratios), [ratios[0], ratios[-1]])
 
 
 def median_window(reps):

@@ -127,12 +127,17 @@ def by_fluid(done):
     return out
 
 
+def solid_fraction_value(run, key):
+    """A Group II run's value: ``peak_norm`` its peak force over F_T, else the metric ``key``."""
+    return run["m"]["peak_impact_N"] / run["m"]["F_T_N"] if key == "peak_norm" else run["m"][key]
+
+
 def solid_fraction_claims(done, expected_n):
     claims = []
     for fluid, rs in by_fluid(done).items():
         phi = [r["p"]["solid_fraction"] for r in rs]
         for what, key in (("Normalised peak force", "peak_norm"), ("Retained mass", "retained_fraction")):
-            vals = [r["m"]["peak_impact_N"] / r["m"]["F_T_N"] if key == "peak_norm" else r["m"][key] for r in rs]
+            vals = [solid_fraction_value(r, key) for r in rs]
             verdict, rule = growth_then_level(phi, vals)
             nums = ", ".join(f"{100 * p:.2f} %: {fmt(v, 3)}" for p, v in zip(phi, vals))
             if key == "peak_norm" and fluid == "mixture":

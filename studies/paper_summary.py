@@ -30,7 +30,7 @@ import sys
 import numpy as np
 
 from . import runs as R
-from .claims import NA, PAPER, THRESHOLD_PHI
+from .claims import NA, PAPER, THRESHOLD_PHI, solid_fraction_value
 from .formatting import fmt
 from .kinds import STUDY_KINDS
 from .kinds._plot import plt, savefig
@@ -199,13 +199,12 @@ def level_change(text, done):
     below = [r for r in rs if r["p"]["solid_fraction"] <= THRESHOLD_PHI + 1e-9]
     if not below or rs[-1] is below[-1]:
         return None
-    if m.group(1) == "Retained mass":
-        key, value = "retained_fraction", lambda r: r["m"]["retained_fraction"]
-    else:
-        key, value = "peak_impact_N", lambda r: r["m"]["peak_impact_N"] / r["m"]["F_T_N"]
+    value, spread_key = (("retained_fraction", "retained_fraction") if m.group(1) == "Retained mass"
+                         else ("peak_norm", "peak_impact_N"))
     a, b = below[-1], rs[-1]
-    change = (value(b) - value(a)) / (0.5 * (value(a) + value(b)))
-    return f"{100 * a['p']['solid_fraction']:.2f} -> {100 * b['p']['solid_fraction']:.2f} %", change, key
+    va, vb = solid_fraction_value(a, value), solid_fraction_value(b, value)
+    change = (vb - va) / (0.5 * (va + vb))
+    return f"{100 * a['p']['solid_fraction']:.2f} -> {100 * b['p']['solid_fraction']:.2f} %", change, spread_key
 
 
 def scatter_note(text, done, spreads):
