@@ -21,7 +21,8 @@ from .formatting import fmt
 
 MEASURES = (("peak_impact_N", "peak force [N]"), ("peak_impact_smoothed_N", "peak of 50 ms mean [N]"),
             ("stationary_impact_N", "stationary force [N]"), ("retained_fraction", "retained fraction"),
-            ("max_elongation_m", "max elongation [m]"), ("wall_time_s", "wall time [s]"))
+            ("max_elongation_m", "max elongation [m]"), ("max_sigma_Pa", "largest bond stress, Eq. 22 [Pa]"),
+            ("wall_time_s", "wall time [s]"))
 
 
 def group_values(results_dir, tags):
