@@ -9,8 +9,10 @@ BUOYANCY_MODELS = Registry("buoyancy model", provider="coupling.buoyancy")
 SMOOTHING_MODELS = Registry("smoothing model", provider="coupling.smoothing")
 BARRIER_TYPES = Registry("barrier type", provider="barrier_builders.barrier_types")
 BOND_LAWS = ("parallel_bond", "wire")      # barrier_builders.place
+DRAG_RESPONSES = ("held", "per_step")       # sim.engines.coupling
 
 DEFAULT_DRAG = "koch_hill"
 DEFAULT_POROSITY = "caps"
 DEFAULT_BUOYANCY = "archimedes"
 DEFAULT_SMOOTHING = "none"
+DEFAULT_DRAG_RESPONSE = "held"

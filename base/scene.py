@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from .constants import STANDARD_GRAVITY_M_S2
 from .debris import Debris
 from .families import (BARRIER_TYPES, BOND_LAWS, BUOYANCY_MODELS, DEFAULT_BUOYANCY, DEFAULT_DRAG,
-                       DEFAULT_POROSITY, DEFAULT_SMOOTHING, DRAG_LAWS, POROSITY_METHODS,
-                       SMOOTHING_MODELS)
+                       DEFAULT_DRAG_RESPONSE, DEFAULT_POROSITY, DEFAULT_SMOOTHING, DRAG_LAWS,
+                       DRAG_RESPONSES, POROSITY_METHODS, SMOOTHING_MODELS)
 from .fluid import FluidSpec
 from .geometry import Channel
 from .materials import WALL, BondProperties, ContactMaterial, NodeMaterial
@@ -177,9 +177,13 @@ class Coupling:
     (``base.families``; a smoothing other than "none" over ``smoothing_length_m``). The fluid's
     domain is the channel's box with the scene's walls (F3 open unless ``Walls`` closes it).
     An interval beyond the explicit drag's stability limit is refused unless
-    ``force_interval`` (``check_interval``)."""
+    ``force_interval`` (``check_interval``). ``drag_response``: "held" holds each body's drag
+    from the exchange over the interval; "per_step" lets YADE apply the drag's response to the
+    body's velocity at every step (``sim.engines.coupling``), which the interval's limit then
+    no longer bounds."""
     interval_steps: int = 0
     drag: str = DEFAULT_DRAG
+    drag_response: str = DEFAULT_DRAG_RESPONSE
     porosity: str = DEFAULT_POROSITY
     buoyancy: str = DEFAULT_BUOYANCY
     smoothing: str = DEFAULT_SMOOTHING
@@ -190,6 +194,7 @@ class Coupling:
     def __post_init__(self):
         check_int("coupling.interval_steps", self.interval_steps, lo=0)
         check_choice("coupling.drag", self.drag, DRAG_LAWS.names())
+        check_choice("coupling.drag_response", self.drag_response, DRAG_RESPONSES)
         check_choice("coupling.porosity", self.porosity, POROSITY_METHODS.names())
         check_choice("coupling.buoyancy", self.buoyancy, BUOYANCY_MODELS.names())
         check_choice("coupling.smoothing", self.smoothing, SMOOTHING_MODELS.names())

@@ -163,8 +163,17 @@ def relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, law=DEFAULT_DRAG, eps_p=0.0, 
     The update relaxes monotonically for dt_c <= tau_p, oscillates (decaying) up to 2 tau_p
     and diverges beyond. At Re_p -> 0 and eps_p -> 0 this is Stokes' rho_p d^2 / (18 mu_f);
     where the inertial term dominates (Koch-Hill's F3 Re_p / 2) it is half of rho_p / k.
-    Re_p dk/dRe_p is a central difference in ln Re_p (relative step 1e-4: error ~1e-8).
-    inf for law none."""
+    Re_p dk/dRe_p is ``tangent_drag_k``. inf for law none."""
+    tangent = tangent_drag_k(law, eps_p, re_p, mu_f_Pa_s, d_m)
+    rho = np.asarray(rho_p_kg_m3, float)
+    with np.errstate(divide="ignore"):
+        return np.where(tangent > 0, rho / np.where(tangent > 0, tangent, 1.0), np.inf)
+
+
+def tangent_drag_k(law, eps_p, re_p, mu_f_Pa_s, d_m):
+    """k + Re_p dk/dRe_p [kg/m3/s]: the drag's response to the slip along it, per unit particle
+    volume (d(k w)/dw, Re_p proportional to w); a central difference in ln Re_p (relative
+    step 1e-4: error ~1e-8)."""
     fn = drag_law(law) if isinstance(law, str) else law
     e = np.asarray(eps_p, float)
     d = np.asarray(d_m, float)
@@ -172,10 +181,7 @@ def relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, law=DEFAULT_DRAG, eps_p=0.0, 
     h = 1e-4
     k = fn(e, re, mu_f_Pa_s, d)
     up, down = fn(e, re * math.exp(h), mu_f_Pa_s, d), fn(e, re * math.exp(-h), mu_f_Pa_s, d)
-    tangent = k + (up - down) / (2 * h)
-    rho = np.asarray(rho_p_kg_m3, float)
-    with np.errstate(divide="ignore"):
-        return np.where(tangent > 0, rho / np.where(tangent > 0, tangent, 1.0), np.inf)
+    return k + (up - down) / (2 * h)
 
 
 def shortest_relaxation_time_s(rho_p_kg_m3, d_m, mu_f_Pa_s, rho_f_kg_m3, law, eps_p, max_slip_m_s):

@@ -16,6 +16,11 @@ Then the drag the fluid feels in the solver, -Ksl (U - Us) per unit volume, sums
     sum_c Ksl_c V_c (U_c - Us_c) = sum_i c_i sum_c w_ic U_c - sum_i c_i u_i (sum_c w_ic)
                                  = sum_i c_i (U_i - u_i) = sum_i F_i,
 so the fluid gets exactly minus the particles' drag, to rounding, for any weights summing to 1.
+``extra_force_on_fluid_N`` adds per-particle forces to the fluid's side alone, spread with the
+same weights (Ksl_c V_c Us_c += sum_i w_ic E_i): the reaction of what a particle felt beyond
+its exchanged drag since the last exchange (``sim.engines.coupling``'s per-step response).
+``with_response`` also returns each particle's drag response to its own velocity along the
+slip, V_p (k + Re_p dk/dRe_p) [kg/s] (``drag.tangent_drag_k``).
 
 Smoothing (smoothing.py, S below, "none" by default) changes what the fluid sees, not a bed's
 resistance. The solver gets eps_f* = S(eps_f), Ksl* V = eps_f* S(Ksl V / eps_f) and
@@ -42,7 +47,7 @@ from base.families import (BUOYANCY_MODELS, DEFAULT_BUOYANCY, DEFAULT_DRAG, DEFA
 from base.validate import ParameterError, check_range
 
 from .buoyancy import mixture_density
-from .drag import particle_drag_coefficient
+from .drag import particle_drag_coefficient, tangent_drag_k
 from .porosity import DEFAULT_N_SAMPLES, fluid_fraction, particle_volumes_m3
 from .smoothing import smoother
 
@@ -59,6 +64,7 @@ class ExchangeResult:
     drag_N: np.ndarray              # (N, 3)
     buoyancy_N: np.ndarray          # (N, 3)
     k_drag_kg_m3_s: np.ndarray      # (N,) the drag law's k: F_d = V_p k (U_f - U_p)
+    response_kg_s: np.ndarray       # (N,) V_p (k + Re_p dk/dRe_p) if with_response, else 0
     eps_p: np.ndarray               # (N,) solid fraction the particle sees
     re_p: np.ndarray                # (N,)
     u_f_seen_m_s: np.ndarray        # (N, 3) fluid velocity the particle sees
@@ -94,12 +100,14 @@ def smoothed_coefficients(smooth, eps_f, eps_f_smoothed, k_v, k_v_u):
 def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha, *,
                      gravity_m_s2, fluid=None, grad_p_Pa_m=None, drag=DEFAULT_DRAG,
                      porosity=DEFAULT_POROSITY, buoyancy=DEFAULT_BUOYANCY, eps_f_min=None,
-                     n_samples=DEFAULT_N_SAMPLES, smoothing=DEFAULT_SMOOTHING, smoothing_length_m=0.0):
+                     n_samples=DEFAULT_N_SAMPLES, smoothing=DEFAULT_SMOOTHING, smoothing_length_m=0.0,
+                     with_response=False, extra_force_on_fluid_N=None):
     """Exchange fields and particle forces (see the module docstring).
 
     mesh: mapping.BoxMesh; u_f_m_s (n, 3), alpha (n,), grad_p_Pa_m (n, 3) per cell in solver
     order (FluidState.U, .alpha, .gradp); fluid: fluid.FluidSpec (phases, eps_f_min; default
-    FluidSpec()); drag, porosity, buoyancy, smoothing: registry names."""
+    FluidSpec()); drag, porosity, buoyancy, smoothing: registry names; extra_force_on_fluid_N
+    (N, 3) or None."""
     drag_fn = DRAG_LAWS.get(drag)                 # unknown names fail before any work
     POROSITY_METHODS.get(porosity)
     buoy_fn = BUOYANCY_MODELS.get(buoyancy)
@@ -142,9 +150,18 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
         c[ins], k_drag[ins], re[ins] = particle_drag_coefficient(
             drag_fn, eps_p[ins], slip, 2 * r[ins], rho_i[ins], mu_i[ins])
     drag_N = c[:, None] * (u_seen - u_p)
+    response = np.zeros(N)
+    if with_response and ins.any():
+        response[ins] = v_p[ins] * tangent_drag_k(drag_fn, eps_p[ins], re[ins], mu_i[ins], 2 * r[ins])
 
     v_cell = mesh.volumes()
-    kv, kvu = smoothed_coefficients(smooth, por.eps_f, eps_f, w.scatter(c), w.scatter(c[:, None] * u_p))
+    momentum = c[:, None] * u_p
+    if extra_force_on_fluid_N is not None:
+        extra = np.asarray(extra_force_on_fluid_N, float)
+        if extra.shape != (N, 3):
+            raise ParameterError(f"extra_force_on_fluid_N: shape {extra.shape}, needs {(N, 3)}")
+        momentum = momentum + extra
+    kv, kvu = smoothed_coefficients(smooth, por.eps_f, eps_f, w.scatter(c), w.scatter(momentum))
     u_s = np.zeros((n, 3))
     pos = kv > 0
     u_s[pos] = kvu[pos] / kv[pos, None]
@@ -154,6 +171,6 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     if ins.any():
         buoy[ins] = buoy_fn(v_p[ins], rho_i[ins], None if gp_i is None else gp_i[ins], g)
 
-    return ExchangeResult(eps_f, por.eps_f_unclamped, por.eps_f, kv / v_cell, u_s, drag_N, buoy, k_drag,
+    return ExchangeResult(eps_f, por.eps_f_unclamped, por.eps_f, kv / v_cell, u_s, drag_N, buoy, k_drag, response,
                           np.where(ins, eps_p, 0.0), re, u_seen, ins, por.n_outside,
                           por.n_clamped, w, v_cell, u_f)

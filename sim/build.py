@@ -10,6 +10,8 @@ README's example of it):
   debris_removal                                 debris in a channel
   fluid_coupling                                 a fluid (before newton: its forces are held
                                                  for the interval)
+  drag_response_<k>                              coupling.drag_response "per_step": one
+                                                 LinearDragEngine per level (every step)
   reporters                                      outputs asked for (after interactions: they
                                                  read this step's forces)
   kinetic_damping                                run.relaxation (it needs this step's forces)
@@ -66,6 +68,7 @@ class Built:
     debris_radii_m: object = None
     clock: RunClock = field(default_factory=RunClock)
     coupling: object = None
+    drag_response: object = None     # sim.engines.drag_response, coupling.drag_response "per_step"
     coupling_interval_steps: int = 0
     watchdog: object = None
     velocity_marks: object = None
@@ -364,16 +367,20 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
         engines.append(PyRunner(command="_debrisflow_built.debris()", label="debris_removal",
                                 iterPeriod=max(1, int(scene.debris.removal_interval_s / built.dt_s))))
     if scene.fluid is not None:
-        from .engines.coupling import FluidCoupling, check_centre_porosity, check_interval, interval_steps_for
+        from .engines.coupling import (FluidCoupling, check_centre_porosity, check_interval,
+                                       drag_response_for, interval_steps_for)
         built.coupling_interval_steps = interval_steps_for(scene, built, built.dt_s)
         check_interval(scene, built, built.dt_s)     # before the solver starts
         check_centre_porosity(scene, built, built.dt_s)
         base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
             tempfile.mkdtemp(prefix="debrisflow_")
+        built.drag_response = drag_response_for(scene, built, built.dt_s)
         built.coupling = FluidCoupling(scene, built, base + "_fluid", restart_time_s=fluid_restart_s)
         engines.append(PyRunner(command="_debrisflow_built.coupling()",
                                 iterPeriod=built.coupling_interval_steps, initRun=True,
                                 label="fluid_coupling"))  # at step 0 too: no interval without fluid
+        if built.drag_response is not None:
+            engines += built.drag_response.engines()
     if scene.outputs.h5_path:
         check_free_space(scene, len(O.bodies))
         built.writer = H5Writer(scene.outputs.h5_path, scene.to_json(), scene.outputs.flush_interval_wall_s)

@@ -67,7 +67,7 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 dt_safety=0.5, max_impact_speed_m_s=10.0, report_interval_s=0.005,
                 snapshot_interval_s=0.25, out_dir=".", tag="",
                 fluid="dry", cell_size_m=0.15, coupling_interval_steps=Coupling.interval_steps,
-                drag_law=Coupling.drag, porosity_method=Coupling.porosity,
+                drag_law=Coupling.drag, drag_response=Coupling.drag_response, porosity_method=Coupling.porosity,
                 buoyancy_model=Coupling.buoyancy, smoothing_model=Coupling.smoothing,
                 smoothing_length_m=Coupling.smoothing_length_m, fluid_max_co=0.5,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
@@ -137,6 +137,7 @@ def scene_from_params(p):
         fluid = FluidSpec(cell_size_m=p["cell_size_m"], max_co=p["fluid_max_co"],
                           surface_tension_N_m=p["surface_tension_N_m"])
         coupling = Coupling(interval_steps=p["coupling_interval_steps"], drag=p["drag_law"],
+                            drag_response=p["drag_response"],
                             porosity=p["porosity_method"], buoyancy=p["buoyancy_model"],
                             smoothing=p["smoothing_model"], smoothing_length_m=p["smoothing_length_m"],
                             force_interval=p["force_coupling_interval"])

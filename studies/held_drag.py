@@ -45,21 +45,24 @@ def worst_mode(a, theta_max, samples=20000):
     return float(g[k]), float(thetas[k])
 
 
-def chain_growth_per_tau(interval_steps, tau_steps, nodes=40, steps=60000, seed=0):
+def chain_growth_per_tau(interval_steps, tau_steps, per_step=0.0, nodes=40, steps=60000, seed=0):
     """The slowest-decaying (or fastest-growing) amplitude of an anchored chain's free
     vibration, x tau_p, from random initial velocities: springs k and masses m with
     omega_max = 2 sqrt(k/m) and dt = 1 / omega_max, drag -m v / tau_p held over each
-    interval. Rescaled every 50 intervals (the system is linear)."""
+    interval. ``per_step`` b tau_p / m: the drag's response -b v taken every step instead and
+    the rest, -(m / tau_p - b) v, held (``Coupling.drag_response`` "per_step"). Rescaled every
+    50 intervals (the system is linear)."""
     k = m = 1.0
     dt = 1.0 / (2.0 * np.sqrt(k / m))
     tau = tau_steps * dt
+    b = per_step * m / tau
     rng = np.random.default_rng(seed)
     x, v = np.zeros(nodes), rng.normal(size=nodes)
     force = np.zeros(nodes)
     log_energy, samples = 0.0, []
     for step in range(steps):
         if step % interval_steps == 0:
-            force = -m * v / tau
+            force = -(m / tau - b) * v
             if step % (50 * interval_steps) == 0:
                 ext = np.concatenate([[0.0], x, [0.0]])
                 energy = 0.5 * m * v @ v + 0.5 * k * np.sum(np.diff(ext) ** 2)
@@ -68,7 +71,7 @@ def chain_growth_per_tau(interval_steps, tau_steps, nodes=40, steps=60000, seed=
                 scale = 1.0 / np.sqrt(energy)
                 x, v, force = x * scale, v * scale, force * scale
         ext = np.concatenate([[0.0], x, [0.0]])
-        v = v + (k * (ext[2:] - 2.0 * x + ext[:-2]) + force) / m * dt
+        v = v + (k * (ext[2:] - 2.0 * x + ext[:-2]) + force - b * v) / m * dt
         x = x + v * dt
     t, le = np.array(samples).T
     half = len(t) // 2
@@ -78,13 +81,15 @@ def chain_growth_per_tau(interval_steps, tau_steps, nodes=40, steps=60000, seed=
 def report(tau_steps, intervals=(1, 2, 3, 5, 9, 14, 16, 19)):
     lines = [f"tau_p = {tau_steps:g} DEM steps; the net's spectrum up to omega dt = 1 (dt_safety 0.5).", "",
              "| interval [steps] | a = dt_c / tau_p | free body: slip factor 1 - a | worst mode: growth x tau_p "
-             "(period / interval) | chain of 40 nodes: growth x tau_p |", "|---|---|---|---|---|"]
+             "(period / interval) | chain of 40 nodes: growth x tau_p | the same, the response every step "
+             "(b tau_p / m 0.84, 1, 1.19) |", "|---|---|---|---|---|---|"]
     for n in intervals:
         a = n / tau_steps
         g, theta = worst_mode(a, theta_max=float(n))
         worst = f"{g:+.3f} ({2 * np.pi / theta:.2f})" if g > 1e-9 else "none grows"
+        per_step = ", ".join(f"{chain_growth_per_tau(n, tau_steps, q):+.3f}" for q in (2 ** -0.25, 1.0, 2 ** 0.25))
         lines.append(f"| {n} | {a:.2f} | {1 - a:+.2f} | {worst} | "
-                     f"{chain_growth_per_tau(n, tau_steps):+.3f} |")
+                     f"{chain_growth_per_tau(n, tau_steps):+.3f} | {per_step} |")
     return "\n".join(lines) + "\n"
 
 

@@ -468,7 +468,7 @@ def test_grains_leaving_every_open_face_and_the_fluid_mesh_stay_accounted(tmp_pa
 SETTLE_D_M, SETTLE_MAX_SLIP_M_S = 0.02, 0.1
 
 
-def settling_scene(tmp_path, interval_steps=1, force=False):
+def settling_scene(tmp_path, interval_steps=1, force=False, drag_response="held"):
     """A 2 cm grain (2500 kg/m3) released at rest in a tank of liquid of 10 Pa s (Stokes
     regime: terminal slip 3 cm/s, Re_p 0.06), mid-depth in a 0.15 m cell (centre porosity),
     slips up to max_impact_speed_m_s = 0.1 m/s expected."""
@@ -483,8 +483,8 @@ def settling_scene(tmp_path, interval_steps=1, force=False):
                                                                SETTLE_D_M / 2),),
                                           max_impact_speed_m_s=SETTLE_MAX_SLIP_M_S),
                             walls=Walls(faces=TANK_FACES), fluid=spec,
-                            coupling=Coupling(interval_steps=interval_steps,
-                                              porosity="centre", force_interval=force),
+                            coupling=Coupling(interval_steps=interval_steps, porosity="centre",
+                                              force_interval=force, drag_response=drag_response),
                             outputs=Outputs(h5_path=str(tmp_path / f"settle{interval_steps}.h5")),
                             run=RunControl(end_time_s=1.0))
 
@@ -551,3 +551,35 @@ def test_longest_coupling_interval_is_stable_and_a_longer_one_refused(tmp_path):
         built = build(settling_scene(tmp_path, forced, force=True))
     dv, _ = settle_intervals(built, 8)
     assert np.all(np.isfinite(dv)) and np.all(np.abs(dv[1:] / dv[:-1]) > 1)
+
+
+@needs_solver
+def test_a_per_step_drag_response_relaxes_a_grain_without_overshoot_past_the_held_limit(tmp_path):
+    """``coupling.drag_response`` "per_step": YADE takes -b u off the grain at every step, b
+    on the level nearest the drag's slope c_t = m / tau_p (sim.engines.drag_response), and the
+    exchange holds F + b u. Over an interval dt_c the deviation from the terminal slip then
+    shrinks by f = 1 - (c_t / b)(1 - exp(-b dt_c / m)) (the held residual c_t - b acts on the
+    interval's first velocity, b on each step's), here at 1.5x the held drag's refusal limit,
+    where held it would grow 2x an interval: the increments keep their sign and the first
+    ratio is f within 0.03; the grain ends within 3 % of its terminal slip, as at 1 step."""
+    from coupling.drag import relaxation_time_s
+    from sim.engines.coupling import shortest_relaxation_time_s
+    scene = settling_scene(tmp_path)
+    dry = build(dataclasses.replace(scene, fluid=None, coupling=None,
+                                    outputs=dataclasses.replace(scene.outputs, h5_path="")))
+    steps = int(1.5 * int(2 * shortest_relaxation_time_s(scene, dry) / dry.dt_s))
+    built = build(settling_scene(tmp_path, steps, drag_response="per_step"))
+    mass = float(2500.0 * particle_volumes_m3(SETTLE_D_M / 2))
+    eps_p = float(particle_volumes_m3(SETTLE_D_M / 2) / built.coupling.mesh.cell_volume_m3)
+    dv, re = settle_intervals(built, 8)
+    b = float(built.drag_response.last[3][0])
+    tau = float(relaxation_time_s(2500.0, SETTLE_D_M, 10.0, "koch_hill", eps_p, re[1:].mean()))
+    assert abs(math.log(b * tau / mass)) <= 0.5 * math.log(2.0) / 2 + 0.01
+    interval_s = steps * built.dt_s
+    f = 1 - (mass / tau / b) * (1 - math.exp(-b * interval_s / mass))
+    assert 0 <= f < 0.3
+    assert np.all(dv[:3] < 0)
+    assert dv[1] / dv[0] == pytest.approx(f, abs=0.03)
+    slip = built.coupling.last.u_f_seen_m_s[0, 1] - dv.sum()     # released at rest
+    balance = (1 - 1000.0 / 2500.0) * 9.81 * tau       # submerged weight over c_t (Stokes: c_t = c)
+    assert slip == pytest.approx(balance, rel=0.03)

@@ -44,3 +44,13 @@ def test_an_anchored_chain_stepped_as_yade_does_grows_as_its_worst_mode():
     assert g16 == pytest.approx(H.worst_mode(16 / 9.55, 16.0)[0], abs=0.03)
     assert abs(g9 - g16) < 0.03
     assert H.chain_growth_per_tau(1, 9.55, steps=30000) < 0.0
+
+
+@pytest.mark.parametrize("per_step", [2 ** -0.25, 1.0, 2 ** 0.25])
+def test_the_response_taken_every_step_damps_every_mode_at_a_long_interval(per_step):
+    """``Coupling.drag_response`` "per_step" on the same chain: -b v every step with b within
+    a level's half-step (2^(1/4)) of m / tau_p, the rest held over 16 steps: every mode
+    decays, at about the rate an exchange every step gives (the slowest mode's)."""
+    every_step = H.chain_growth_per_tau(1, 9.55, steps=30000)
+    assert every_step < 0
+    assert H.chain_growth_per_tau(16, 9.55, per_step=per_step, steps=30000) == pytest.approx(every_step, abs=0.02)

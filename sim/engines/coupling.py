@@ -54,20 +54,48 @@ def densest_cell_solid_fraction(scene, built):
     return min(dense, solid_m3 / cell_m3)
 
 
+def _dragged_kinds(scene, built):
+    """(density, diameter) of the bodies the fluid drags at the extremes: the smallest and
+    the largest grain, and a barrier node."""
+    rho = scene.debris.material.density_kg_m3
+    radii = built.debris_radii_m
+    kinds = [(rho, 2.0 * float(radii.min())), (rho, 2.0 * float(radii.max()))]
+    if built.placed is not None:
+        kinds.append((scene.barrier.node.density_kg_m3, 2.0 * scene.barrier.node.radius_m))
+    return kinds
+
+
+def _shortest_tau_s(scene, built, rho_kg_m3, d_m):
+    from coupling.drag import shortest_relaxation_time_s as shortest
+    water = scene.fluid.water
+    return shortest(rho_kg_m3, d_m, water.mu_Pa_s, water.rho_kg_m3, scene.coupling.drag,
+                    densest_cell_solid_fraction(scene, built), scene.debris.max_impact_speed_m_s)
+
+
 def shortest_relaxation_time_s(scene, built):
     """The shortest slip relaxation time tau_p [s] of any body the fluid drags: the smallest
     grain (debris density) and a barrier node (node density), in water (its density and
     viscosity give the most drag of any water-air mixture), at the solid fraction of the
     densest cell (densest_cell_solid_fraction) and slips up to debris.max_impact_speed_m_s,
     the fastest relative speed the scene expects."""
-    from coupling.drag import shortest_relaxation_time_s as shortest
-    water = scene.fluid.water
-    bodies = [(scene.debris.material.density_kg_m3, 2.0 * float(built.debris_radii_m.min()))]
-    if built.placed is not None:
-        bodies.append((scene.barrier.node.density_kg_m3, 2.0 * scene.barrier.node.radius_m))
-    eps_p = densest_cell_solid_fraction(scene, built)
-    return min(shortest(rho, d, water.mu_Pa_s, water.rho_kg_m3, scene.coupling.drag, eps_p,
-                        scene.debris.max_impact_speed_m_s) for rho, d in bodies)
+    return min(_shortest_tau_s(scene, built, rho, d) for rho, d in _dragged_kinds(scene, built))
+
+
+def drag_response_for(scene, built, dt_s):
+    """The per-step drag response (``sim.engines.drag_response``) of a scene with
+    ``coupling.drag_response`` "per_step", else None: its levels of nu = b / (6 pi r) from the
+    largest response any dragged body can have (m / its shortest tau_p) down to the smallest
+    that is not held alone (MIN_RESPONSE m over the interval)."""
+    from .drag_response import MIN_RESPONSE, DragResponse, response_levels
+    if scene.coupling.drag_response != "per_step":
+        return None
+    interval_s = built.coupling_interval_steps * dt_s
+    top, bottom = 0.0, math.inf
+    for rho, d in _dragged_kinds(scene, built):
+        mass_over_6_pi_r = rho * sphere_volume_m3(d / 2.0) / (3.0 * math.pi * d)
+        top = max(top, mass_over_6_pi_r / _shortest_tau_s(scene, built, rho, d))
+        bottom = min(bottom, MIN_RESPONSE * mass_over_6_pi_r / interval_s)
+    return DragResponse(*response_levels(top, bottom), built.coupling_interval_steps)
 
 
 def interval_steps_for(scene, built, dt_s):
@@ -85,11 +113,17 @@ def check_interval(scene, built, dt_s):
     """Refuse (ParameterError) a coupling interval (``built.coupling_interval_steps``) beyond
     the explicit drag's stability limit 2 tau_p (``shortest_relaxation_time_s``) unless
     ``coupling.force_interval`` (then warn); warn above tau_p, where the slip overshoots.
+    With ``coupling.drag_response`` "per_step" neither applies (``sim.engines.drag_response``).
     Prints the interval, tau_p and their ratio; returns the warning message or None."""
     from coupling.drag import coupling_interval_ok
     steps = built.coupling_interval_steps
     interval_s = steps * dt_s
     tau = shortest_relaxation_time_s(scene, built)
+    if scene.coupling.drag_response == "per_step":
+        print(f"[coupling] every {steps} DEM steps = {interval_s:.3g} s; shortest particle relaxation "
+              f"time {tau:.3g} s (ratio {interval_s / tau:.3g}): the drag's response to each body's "
+              f"velocity is applied every step, which this ratio does not bound", flush=True)
+        return None
     print(f"[coupling] every {steps} DEM steps = {interval_s:.3g} s; shortest particle "
           f"relaxation time {tau:.3g} s (ratio {interval_s / tau:.3g}, stable up to 2)", flush=True)
     if interval_s > 2.0 * tau:
@@ -159,6 +193,7 @@ class FluidCoupling:
         ids = [built.debris.ids] + ([built.placed.body_ids] if built.placed is not None else [])
         self.all_ids = np.sort(np.concatenate(ids))
         self.all_radii = np.array([O.bodies[int(i)].shape.radius for i in self.all_ids])
+        self.all_masses = np.array([O.bodies[int(i)].state.mass for i in self.all_ids])
         self.client = FluidClient(self.case, step_timeout_s=self.settings.step_timeout_s)
         self.client.start()
         self.mesh.verify_cells(self.client.centres, self.client.volumes)
@@ -187,15 +222,19 @@ class FluidCoupling:
             return None
         if self.error is None:
             self.collect()
+        response = self.built.drag_response
         return {"u_f": self.u_f, "alpha": self.alpha, "grad_p": self.grad_p,
                 "fluid_eps_f": self.fluid_eps_f, "exchanges": self.exchanges, "wall": dict(self.wall),
-                "initial_water_m3": self.initial_water_m3}
+                "initial_water_m3": self.initial_water_m3,
+                "drag_response": None if response is None else response.state()}
 
     def restore(self, state):
         self.u_f, self.alpha, self.grad_p = state["u_f"], state["alpha"], state["grad_p"]
         self.fluid_eps_f = state["fluid_eps_f"]
         self.exchanges, self.wall = state["exchanges"], dict(state["wall"])
         self.initial_water_m3 = state["initial_water_m3"]
+        if self.built.drag_response is not None:
+            self.built.drag_response.restore(state["drag_response"])
 
     def case_alpha(self):
         """The initial water fraction per cell, as the case writer set it."""
@@ -229,14 +268,19 @@ class FluidCoupling:
             table = self.built.debris.table
             pos, vel = table.positions_and_velocities(ids)
             bodies = O.bodies
-            radii = self.all_radii[np.searchsorted(self.all_ids, ids)]
+            rows = np.searchsorted(self.all_ids, ids)
+            radii = self.all_radii[rows]
             t1 = time.perf_counter()
+            response = self.built.drag_response
             ex = compute_exchange(self.mesh, pos, vel, radii, self.u_f, self.alpha,
                                   gravity_m_s2=self.scene.gravity_m_s2, fluid=self.spec,
                                   grad_p_Pa_m=self.grad_p, drag=self.settings.drag,
                                   porosity=self.settings.porosity, buoyancy=self.settings.buoyancy,
                                   smoothing=self.settings.smoothing,
-                                  smoothing_length_m=self.settings.smoothing_length_m)
+                                  smoothing_length_m=self.settings.smoothing_length_m,
+                                  with_response=response is not None,
+                                  extra_force_on_fluid_N=None if response is None else
+                                  response.reaction_on_fluid_N(ids, pos, vel, O.dt))
             if self.exchanges == 0:     # the solver starts from these eps_f and the case's alpha
                 self.initial_water_m3 = float(np.sum(self.alpha * ex.eps_f) * self.mesh.cell_volume_m3)
                 self.fluid_eps_f = ex.eps_f
@@ -244,8 +288,12 @@ class FluidCoupling:
             self.client.send_step(O.time + self.interval_s(), ex.eps_f, ex.k_sl_kg_m3_s,
                                   ex.u_s_m_s, set_epsf=self.exchanges == 0, write=write)
             self._sent_eps_f = ex.eps_f     # the solver's eps_f where that step ends
+            held = ex.drag_N + ex.buoyancy_N
+            if response is not None:     # its engines take -b u every step: hold F + b u
+                held = held + response.hold(ids, radii, self.all_masses[rows], vel, ex.response_kg_s,
+                                            pos, O.dt)[:, None] * vel
             set_force = O.forces.setPermF       # bound once; a tuple converts faster than a Vector3 made in Python
-            for i, f in zip(ids.tolist(), map(tuple, (ex.drag_N + ex.buoyancy_N).tolist())):
+            for i, f in zip(ids.tolist(), map(tuple, held.tolist())):
                 set_force(i, f)
             for i in np.setdiff1d(self.last_ids, ids):   # removed grains keep no force
                 if bodies[int(i)] is not None:
