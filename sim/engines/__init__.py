@@ -5,6 +5,8 @@
     relaxation.StaticCheck       pauses the run once it is at rest
     removal.DebrisAccounting     grains leaving through F3 / F4, the mass accounting
     coupling.FluidCoupling       the exchange with the OpenFOAM solver
+    drag_response.DragResponse   the drag's response to each body's velocity, every step
+                                 (YADE LinearDragEngines, one per level; coupling.drag_response)
     watchdog.Watchdog            stops a run going wrong, naming what, where and when
     marks.VelocityMarks          a step before each velocity read, so that it is read in bulk
 

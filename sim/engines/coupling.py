@@ -9,8 +9,11 @@ Each exchange at time t, for the grains and the barrier nodes (bonds see no flui
      (``coupling.exchange``: the fluid gets exactly minus the drag);
   4. the solver is handed its step to t + interval with those fields, and runs it while the
      DEM steps to there (nothing in between needs its answer);
-  5. each body's force is held (``O.forces.setPermF``) until the next exchange.
-The drag is explicit over the interval: ``check_interval`` refuses, at build and before the
+  5. each body's force is held (``O.forces.setPermF``) until the next exchange; with
+     ``coupling.drag_response`` "per_step" the drag's response to the body's own velocity
+     is taken out of it and applied by YADE every step instead (``drag_response``), and the
+     fluid gets what that gave beyond the held drag at the next exchange.
+Held, the drag is explicit over the interval: ``check_interval`` refuses, at build and before the
 solver starts, an interval beyond its stability limit (2 tau_p, ``coupling.drag
 .relaxation_time_s``) unless ``Coupling.force_interval``, and warns above tau_p. A solver
 that dies or stops answering raises ``FluidSolverError`` (with its last log lines) within
@@ -102,7 +105,8 @@ def interval_steps_for(scene, built, dt_s):
     """The coupling interval in DEM steps: ``coupling.interval_steps``, or when that is 0 the
     longest whole number of steps within the shortest tau_p, between 1 and
     MAX_AUTO_INTERVAL_STEPS (drag ``none`` has no tau_p: the porosity and buoyancy still
-    follow the grains)."""
+    follow the grains). The same with ``coupling.drag_response`` "per_step", which tau_p no
+    longer bounds: a longer interval there is a setting to measure, not a default yet."""
     if scene.coupling.interval_steps:
         return scene.coupling.interval_steps
     steps = shortest_relaxation_time_s(scene, built) / dt_s
