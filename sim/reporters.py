@@ -54,10 +54,16 @@ class State:
         return None if b is None else (b.last_sigma_Pa, b.last_tau_Pa)
 
     def _read_fluid_forces_on_nodes_N(self):
-        """(N, 3) drag and buoyancy the fluid puts on the nodes (held from the last exchange);
-        None in a dry scene."""
+        """(N, 3) drag and buoyancy the fluid puts on the nodes now (held from the last
+        exchange, with the per-step drag response's part at their velocities now); None in a
+        dry scene."""
         c = self._built.coupling
-        return None if c is None else c.fluid_forces_on_nodes_N()
+        if c is None:
+            return None
+        if self._built.drag_response is None:
+            return c.fluid_forces_on_nodes_N()
+        ids = self._built.placed.body_ids
+        return c.fluid_forces_on_nodes_N(self._built.debris.table.velocities(ids, self._all_read()))
 
     def _read_debris_split_kg(self):
         """(retained, in flight, passed) grain masses; retained: upstream of the barrier's

@@ -81,3 +81,27 @@ def test_the_reaction_is_what_the_engines_gave_beyond_the_held_drag():
     still.last = (np.array([7]), x0[None, :], s[:1], np.array([b]))
     moving = x0 + steps * dt * s[0]          # at its exchanged velocity throughout: nothing to add
     assert np.allclose(still.reaction_on_fluid_N(np.array([7]), moving[None, :], s[:1], dt), 0, atol=1e-12)
+
+
+def test_the_fluid_force_on_a_node_now_is_the_held_one_less_the_response_since():
+    """What the impact reporter adds for the fluid: the held drag + buoyancy, less
+    b (u - u_n) for the nodes on a level (a node the exchange did not see gets nothing)."""
+    from types import SimpleNamespace
+    from sim.engines.coupling import FluidCoupling
+    nodes = np.array([4, 9, 12])
+    ids = np.array([1, 4, 12])                       # grain 1, nodes 4 and 12 were exchanged
+    held = np.array([[1.0, 0, 0], [0, 2.0, 0], [0, 0, 3.0]])
+    response = DragResponse(10.0, 3, 5)
+    u_n = np.array([[0.0, 0, 0], [0.1, 0, 0], [0, 0.2, 0]])
+    b = np.array([7.0, 2.0, 0.5])
+    response.last = (ids, np.zeros((3, 3)), u_n, b)
+    fc = FluidCoupling.__new__(FluidCoupling)
+    fc.built = SimpleNamespace(placed=SimpleNamespace(body_ids=nodes), drag_response=response)
+    fc.last = SimpleNamespace(drag_N=held, buoyancy_N=np.zeros((3, 3)))
+    fc.last_ids = ids
+    u_now = np.array([[0.3, 0, 0], [5.0, 5.0, 5.0], [0, 0.6, 0]])   # rows: nodes 4, 9, 12
+    got = fc.fluid_forces_on_nodes_N(u_now)
+    assert np.allclose(got[0], held[1] - 2.0 * (u_now[0] - u_n[1]))
+    assert np.all(got[1] == 0)
+    assert np.allclose(got[2], held[2] - 0.5 * (u_now[2] - u_n[2]))
+    assert np.allclose(fc.fluid_forces_on_nodes_N(), [held[1], [0, 0, 0], held[2]])

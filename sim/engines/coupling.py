@@ -330,8 +330,10 @@ class FluidCoupling:
         self.wall["fluid_wait_s"] += time.perf_counter() - t0
         self.wall["fluid_solver_s"] += fluid.fluid_wall_s
 
-    def fluid_forces_on_nodes_N(self):
-        """(N_nodes, 3) drag + buoyancy on each barrier node at the last exchange."""
+    def fluid_forces_on_nodes_N(self, node_velocities_m_s=None):
+        """(N_nodes, 3) drag + buoyancy on each barrier node: held from the last exchange;
+        with the per-step drag response, less b (u - u_n) at the nodes' velocities now
+        (``node_velocities_m_s``, in the order of ``placed.body_ids``)."""
         placed = self.built.placed
         out = np.zeros((len(placed.body_ids), 3))
         if self.last is None:
@@ -339,6 +341,10 @@ class FluidCoupling:
         is_node = np.isin(self.last_ids, placed.body_ids)
         rows = np.searchsorted(placed.body_ids, self.last_ids[is_node])
         out[rows] = (self.last.drag_N + self.last.buoyancy_N)[is_node]
+        response = self.built.drag_response
+        if response is not None and node_velocities_m_s is not None:
+            _, _, u_n, b = response.last
+            out[rows] -= b[is_node, None] * (node_velocities_m_s[rows] - u_n[is_node])
         return out
 
     def water_volumes_m3(self, barrier_x_m):
