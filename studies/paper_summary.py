@@ -213,10 +213,11 @@ def scatter_note(text, done, spreads):
         label, change, key = level
         if key not in spreads:
             return ""
-        where = "within" if abs(change) < spreads[key] else "beyond"
+        where = ("within the scatter: one run per case does not tell a level-off from a change of this size"
+                 if abs(change) < spreads[key] else "beyond the scatter")
         return (f"above the threshold {label}: {100 * change:+.1f} % against the twins' spread of the "
                 f"{'retained fraction' if key == 'retained_fraction' else 'peak force'} {100 * spreads[key]:.1f} %: "
-                f"{where} the scatter")
+                f"{where}")
     steps = peak_steps(text, done)
     if not steps or "peak_impact_N" not in spreads:
         return ""
