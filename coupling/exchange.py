@@ -171,6 +171,7 @@ def compute_exchange(mesh, positions_m, velocities_m_s, radii_m, u_f_m_s, alpha,
     if ins.any():
         buoy[ins] = buoy_fn(v_p[ins], rho_i[ins], None if gp_i is None else gp_i[ins], g)
 
-    return ExchangeResult(eps_f, por.eps_f_unclamped, por.eps_f, kv / v_cell, u_s, drag_N, buoy, k_drag, response,
+    return ExchangeResult(eps_f, por.eps_f_unclamped, por.eps_f, kv / v_cell, u_s, drag_N, buoy, k_drag,
+                          response,
                           np.where(ins, eps_p, 0.0), re, u_seen, ins, por.n_outside,
                           por.n_clamped, w, v_cell, u_f)

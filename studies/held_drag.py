@@ -87,7 +87,8 @@ def report(tau_steps, intervals=(1, 2, 3, 5, 9, 14, 16, 19)):
         a = n / tau_steps
         g, theta = worst_mode(a, theta_max=float(n))
         worst = f"{g:+.3f} ({2 * np.pi / theta:.2f})" if g > 1e-9 else "none grows"
-        per_step = ", ".join(f"{chain_growth_per_tau(n, tau_steps, q):+.3f}" for q in (2 ** -0.25, 1.0, 2 ** 0.25))
+        per_step = ", ".join(f"{chain_growth_per_tau(n, tau_steps, q):+.3f}"
+                             for q in (2 ** -0.25, 1.0, 2 ** 0.25))
         lines.append(f"| {n} | {a:.2f} | {1 - a:+.2f} | {worst} | "
                      f"{chain_growth_per_tau(n, tau_steps):+.3f} | {per_step} |")
     return "\n".join(lines) + "\n"

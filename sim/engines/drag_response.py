@@ -82,7 +82,8 @@ class DragResponse:
         from yade import O
         nu = np.asarray(response_kg_s, float) / (6.0 * math.pi * np.asarray(radii_m, float))
         enough = response_kg_s * self.interval_steps * dt_s >= MIN_RESPONSE * masses_kg
-        level = np.where(enough & (nu > 0), level_of(np.where(nu > 0, nu, self.top_nu), self.top_nu, self.count), -1)
+        level = level_of(np.where(nu > 0, nu, self.top_nu), self.top_nu, self.count)
+        level = np.where(enough & (nu > 0), level, -1)
         nus = self.level_nu()
         applied = np.where(level >= 0, 6.0 * math.pi * radii_m * nus[np.maximum(level, 0)], 0.0)
         for k in range(self.count):
