@@ -5,8 +5,8 @@ import studies.twins as T
 
 
 def test_a_difference_is_beyond_the_spreads_only_when_it_exceeds_both(monkeypatch):
-    base = np.array([[100.0, 10.0, 1.0, 0.9, 0.1, 50.0], [110.0, 11.0, 1.0, 0.9, 0.1, 50.0]])
-    moved = base * np.array([1.5, 1.02, 1.0, 1.0, 1.0, 1.0])
+    base = np.array([[100.0, 10.0, 1.0, 0.9, 0.1, 1e7, 50.0], [110.0, 11.0, 1.0, 0.9, 0.1, 1e7, 50.0]])
+    moved = base * np.array([1.5, 1.02, 1.0, 1.0, 1.0, 1.06, 1.0])
     monkeypatch.setattr(T, "group_values", lambda d, tags: {"a": base, "b": moved}[tags[0]])
     text = T.table("unused", {"ref": ["a"], "new": ["b"]})
     rows = {line.split(" | ")[0].lstrip("| "): line for line in text.splitlines() if line.startswith("| ")}
@@ -16,11 +16,13 @@ def test_a_difference_is_beyond_the_spreads_only_when_it_exceeds_both(monkeypatc
     # 50 ms peak: +2 % against a 9.5 % spread: within
     assert "+2.0 % (within the spreads)" in rows["peak of 50 ms mean [N]"]
     assert T.spread(base)[0] == (110 - 100) / 105
+    # the largest bond stress: +6 % against two spreads of 0: beyond
+    assert "+6.0 % (beyond the spreads)" in rows["largest bond stress, Eq. 22 [Pa]"]
 
 
 def test_groups_whose_ranges_do_not_overlap_are_said_so(monkeypatch):
-    ref = np.array([[100.0, 10.0, 400.0, 0.9, 0.1, 50.0], [140.0, 11.0, 460.0, 0.9, 0.1, 50.0]])
-    new = np.array([[104.0, 10.5, 470.0, 0.9, 0.1, 50.0], [150.0, 10.6, 500.0, 0.9, 0.1, 50.0]])
+    ref = np.array([[100.0, 10.0, 400.0, 0.9, 0.1, 1e7, 50.0], [140.0, 11.0, 460.0, 0.9, 0.1, 1e7, 50.0]])
+    new = np.array([[104.0, 10.5, 470.0, 0.9, 0.1, 1e7, 50.0], [150.0, 10.6, 500.0, 0.9, 0.1, 1e7, 50.0]])
     monkeypatch.setattr(T, "group_values", lambda d, tags: {"a": ref, "b": new}[tags[0]])
     rows = {line.split(" | ")[0].lstrip("| "): line for line in T.table("unused", {"ref": ["a"], "new": ["b"]}).splitlines()}
     # stationary: +11.2 % against spreads of 14 % and 6.2 %, 470-500 above 400-460
