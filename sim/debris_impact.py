@@ -54,6 +54,7 @@ import dataclasses
 import math
 
 from base.debris import Debris, DebrisSpec
+from base.fluid import FluidSpec
 from base.geometry import Channel
 from base.materials import DEBRIS, WALL, BondProperties
 from base.scene import Barrier, Coupling, Outputs, RunControl, Scene, Walls
@@ -70,7 +71,8 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 drag_law=Coupling.drag, drag_response=Coupling.drag_response,
                 porosity_method=Coupling.porosity,
                 buoyancy_model=Coupling.buoyancy, smoothing_model=Coupling.smoothing,
-                smoothing_length_m=Coupling.smoothing_length_m, fluid_max_co=0.5,
+                smoothing_length_m=Coupling.smoothing_length_m, fluid_max_co=FluidSpec.max_co,
+                fluid_max_delta_t_s=FluidSpec.max_delta_t_s,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
                 initial_speed_m_s=0.0, force_coupling_interval=False,
@@ -132,10 +134,10 @@ def scene_from_params(p):
     check_choice("fluid", p["fluid"], ("dry", "mixture"))
     fluid = coupling = None
     if p["fluid"] == "mixture":
-        from base.fluid import FluidSpec
         # surface tension off by default: the capillary length (2.7 mm) is far below the cells,
         # where it would only drive parasitic currents
         fluid = FluidSpec(cell_size_m=p["cell_size_m"], max_co=p["fluid_max_co"],
+                          max_delta_t_s=p["fluid_max_delta_t_s"],
                           surface_tension_N_m=p["surface_tension_N_m"])
         coupling = Coupling(interval_steps=p["coupling_interval_steps"], drag=p["drag_law"],
                             drag_response=p["drag_response"],
