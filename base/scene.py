@@ -180,7 +180,10 @@ class Coupling:
     ``force_interval`` (``check_interval``). ``drag_response``: "held" holds each body's drag
     from the exchange over the interval; "per_step" lets YADE apply the drag's response to the
     body's velocity at every step (``sim.engines.coupling``), which the interval's limit then
-    no longer bounds."""
+    no longer bounds. ``fluid_step_within_tau_p``: the solver's step no longer than the whole
+    DEM steps within the shortest tau_p (the automatic interval's length) whatever the
+    interval, so that a longer exchange leaves the fluid's step as the automatic interval has
+    it (``fluid_max_delta_t_for``)."""
     interval_steps: int = 0
     drag: str = DEFAULT_DRAG
     drag_response: str = DEFAULT_DRAG_RESPONSE
@@ -190,6 +193,7 @@ class Coupling:
     smoothing_length_m: float = 0.0
     step_timeout_s: float = 60.0
     force_interval: bool = False
+    fluid_step_within_tau_p: bool = False
 
     def __post_init__(self):
         check_int("coupling.interval_steps", self.interval_steps, lo=0)

@@ -70,6 +70,7 @@ class Built:
     coupling: object = None
     drag_response: object = None     # sim.engines.drag_response, coupling.drag_response "per_step"
     coupling_interval_steps: int = 0
+    fluid_spec: object = None        # scene.fluid as the solver runs it (fluid_spec_for)
     watchdog: object = None
     velocity_marks: object = None
     static_reached: bool = False
@@ -368,9 +369,10 @@ def build(scene, reporters=None, fluid_restart_s=None, settle=True):
                                 iterPeriod=max(1, int(scene.debris.removal_interval_s / built.dt_s))))
     if scene.fluid is not None:
         from .engines.coupling import (FluidCoupling, check_centre_porosity, check_interval,
-                                       drag_response_for, interval_steps_for)
+                                       drag_response_for, fluid_spec_for, interval_steps_for)
         built.coupling_interval_steps = interval_steps_for(scene, built, built.dt_s)
         check_interval(scene, built, built.dt_s)     # before the solver starts
+        built.fluid_spec = fluid_spec_for(scene, built, built.dt_s)
         check_centre_porosity(scene, built, built.dt_s)
         base = os.path.splitext(scene.outputs.h5_path)[0] if scene.outputs.h5_path else \
             tempfile.mkdtemp(prefix="debrisflow_")

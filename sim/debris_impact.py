@@ -34,7 +34,10 @@ scene: studies/accuracy_cost, the README's "Accuracy and cost")
   more: grain and wall moduli x 0.01 (their Hertz bound x 2.5) and the nodes' rotational
   inertia x 8 (the net's bound, set by the nodes' spin, x 2.4; the net's mass is kept). Its
   error against the quick numerics, measured against the run-to-run scatter of twins on the
-  accuracy-cost scene: studies/accuracy_cost/reference_fast.
+  accuracy-cost scene: studies/accuracy_cost/reference_fast. It exchanges every 16 DEM steps
+  (1.7 tau_p of the 10 mm nodes) with the drag's response applied every step and the
+  solver's step held within tau_p: inside the scatter of the runs at the automatic 9 steps,
+  and what that buys, in studies/paper_twins/reference/response.md.
 - ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
   for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
   that its finest settings run here within the hour.
@@ -73,6 +76,7 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 buoyancy_model=Coupling.buoyancy, smoothing_model=Coupling.smoothing,
                 smoothing_length_m=Coupling.smoothing_length_m, fluid_max_co=FluidSpec.max_co,
                 fluid_max_delta_t_s=FluidSpec.max_delta_t_s,
+                fluid_step_within_tau_p=Coupling.fluid_step_within_tau_p,
                 surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
                 initial_speed_m_s=0.0, force_coupling_interval=False,
@@ -88,7 +92,9 @@ PRESETS = {
                   barrier_height_m=0.74, end_time_s=3.0, snapshot_interval_s=0.25,
                   grain_young_scale=0.1, length_scale=0.5),
     "design": dict(end_time_s=4.5, grain_young_scale=0.1),
-    "paper_fast": dict(fluid="mixture", grain_young_scale=0.01, node_inertia_scale=8.0),
+    "paper_fast": dict(fluid="mixture", grain_young_scale=0.01, node_inertia_scale=8.0,
+                       coupling_interval_steps=16, drag_response="per_step",
+                       fluid_step_within_tau_p=True),
     "reference": dict(channel_length_m=3.0, channel_width_m=0.4, channel_height_m=0.7,
                       block_length_m=0.4, block_height_m=0.35, barrier_x_m=2.0,
                       barrier_height_m=0.49, end_time_s=2.2, snapshot_interval_s=0.5,
@@ -143,7 +149,8 @@ def scene_from_params(p):
                             drag_response=p["drag_response"],
                             porosity=p["porosity_method"], buoyancy=p["buoyancy_model"],
                             smoothing=p["smoothing_model"], smoothing_length_m=p["smoothing_length_m"],
-                            force_interval=p["force_coupling_interval"])
+                            force_interval=p["force_coupling_interval"],
+                            fluid_step_within_tau_p=p["fluid_step_within_tau_p"])
     name = (f"debris_impact_{p['preset']}_{p['fluid']}_theta{p['slope_deg']:g}_phi{p['solid_fraction']:g}"
             f"_{p['barrier_type']}{p['tag']}")
     return Scene.in_channel(

@@ -94,7 +94,9 @@ def test_killed_solver_stops_the_run_at_the_next_exchange(tmp_path):
 
 def test_paper_preset_is_the_table_1_mixture():
     """Issue 12: the paper preset is the paper's Table 1 case, a mixture (its dry twin by
-    `fluid 'dry'`); no preset fixes a coupling interval, so each takes the automatic one."""
+    `fluid 'dry'`). A preset that fixes a coupling interval applies the drag's response every
+    step and holds the solver's step within tau_p, which the interval then does not bound
+    (paper_fast); the others take the automatic interval."""
     p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["paper"], "preset": "paper"}
     scene = debris_impact.scene_from_params(p)
     ch = scene.channel
@@ -103,7 +105,8 @@ def test_paper_preset_is_the_table_1_mixture():
         (9.0, 1.2, 1.2, 1.05, 6.0)
     assert scene.debris.packing.solid_fraction == 0.4983 and ch.slope_deg == 35.0
     for name, preset in debris_impact.PRESETS.items():
-        assert "coupling_interval_steps" not in preset, name
+        if "coupling_interval_steps" in preset:
+            assert preset["drag_response"] == "per_step" and preset["fluid_step_within_tau_p"], name
     assert debris_impact.DEFAULTS["coupling_interval_steps"] == 0
 
 

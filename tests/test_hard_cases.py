@@ -468,7 +468,8 @@ def test_grains_leaving_every_open_face_and_the_fluid_mesh_stay_accounted(tmp_pa
 SETTLE_D_M, SETTLE_MAX_SLIP_M_S = 0.02, 0.1
 
 
-def settling_scene(tmp_path, interval_steps=1, force=False, drag_response="held"):
+def settling_scene(tmp_path, interval_steps=1, force=False, drag_response="held",
+                   fluid_step_within_tau_p=False):
     """A 2 cm grain (2500 kg/m3) released at rest in a tank of liquid of 10 Pa s (Stokes
     regime: terminal slip 3 cm/s, Re_p 0.06), mid-depth in a 0.15 m cell (centre porosity),
     slips up to max_impact_speed_m_s = 0.1 m/s expected."""
@@ -484,7 +485,8 @@ def settling_scene(tmp_path, interval_steps=1, force=False, drag_response="held"
                                           max_impact_speed_m_s=SETTLE_MAX_SLIP_M_S),
                             walls=Walls(faces=TANK_FACES), fluid=spec,
                             coupling=Coupling(interval_steps=interval_steps, porosity="centre",
-                                              force_interval=force, drag_response=drag_response),
+                                              force_interval=force, drag_response=drag_response,
+                                              fluid_step_within_tau_p=fluid_step_within_tau_p),
                             outputs=Outputs(h5_path=str(tmp_path / f"settle{interval_steps}.h5")),
                             run=RunControl(end_time_s=1.0))
 
@@ -583,3 +585,29 @@ def test_a_per_step_drag_response_relaxes_a_grain_without_overshoot_past_the_hel
     slip = built.coupling.last.u_f_seen_m_s[0, 1] - dv.sum()     # released at rest
     balance = (1 - 1000.0 / 2500.0) * 9.81 * tau       # submerged weight over c_t (Stokes: c_t = c)
     assert slip == pytest.approx(balance, rel=0.03)
+
+
+@needs_solver
+@pytest.mark.parametrize("within", [False, True])
+def test_the_fluid_step_is_held_within_tau_p_when_asked(tmp_path, within):
+    """``coupling.fluid_step_within_tau_p``: over an exchange of 3 tau_p (per-step response)
+    the solver takes steps no longer than the grain's Stokes relaxation time rho_p d^2 / (18 mu)
+    (tau_p at any slip is shorter); without it the quiet tank's Courant step lets it take
+    fewer, each up to fluid.max_delta_t_s."""
+    from base.fluid import FluidSpec
+    tau_stokes_s = 2500.0 * SETTLE_D_M ** 2 / (18 * 10.0)
+    scene = settling_scene(tmp_path)
+    dry = build(dataclasses.replace(scene, fluid=None, coupling=None,
+                                    outputs=dataclasses.replace(scene.outputs, h5_path="")))
+    steps = int(3 * tau_stokes_s / dry.dt_s)
+    built = build(settling_scene(tmp_path, steps, drag_response="per_step",
+                                 fluid_step_within_tau_p=within))
+    interval_s = steps * built.dt_s
+    assert interval_s > 2.5 * tau_stokes_s and FluidSpec.max_delta_t_s > 1.5 * tau_stokes_s
+    settle_intervals(built, 10)      # OpenFOAM lengthens its step by at most 1.2x a step
+    taken = built.coupling.last_fluid.n_fluid_steps
+    built.coupling.stop()
+    if within:
+        assert taken >= math.ceil(interval_s / tau_stokes_s)
+    else:
+        assert taken <= math.ceil(interval_s / (0.99 * FluidSpec.max_delta_t_s))

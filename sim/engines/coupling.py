@@ -19,6 +19,7 @@ solver starts, an interval beyond its stability limit (2 tau_p, ``coupling.drag
 that dies or stops answering raises ``FluidSolverError`` (with its last log lines) within
 seconds; the run pauses and ``run()`` re-raises it.
 """
+import dataclasses
 import math
 import warnings
 
@@ -113,6 +114,22 @@ def interval_steps_for(scene, built, dt_s):
     return max(1, int(min(steps, MAX_AUTO_INTERVAL_STEPS)))
 
 
+def fluid_spec_for(scene, built, dt_s):
+    """The fluid as the solver runs it: ``scene.fluid``, with its longest step held to the
+    whole DEM steps within the shortest tau_p when ``coupling.fluid_step_within_tau_p`` (the
+    implicit drag in the water errs with the fluid's step, which a longer exchange would
+    otherwise lengthen with it: one Courant-bound step per interval at the paper's scale)."""
+    spec = scene.fluid
+    if not scene.coupling.fluid_step_within_tau_p:
+        return spec
+    steps = max(1, int(shortest_relaxation_time_s(scene, built) / dt_s))
+    cap_s = min(spec.max_delta_t_s, steps * dt_s)
+    print(f"[coupling] the solver's step held within tau_p: at most {cap_s:.3g} s ({steps} DEM steps)",
+          flush=True)
+    return dataclasses.replace(spec, max_delta_t_s=cap_s,
+                               initial_delta_t_s=min(spec.initial_delta_t_s, cap_s))
+
+
 def check_interval(scene, built, dt_s):
     """Refuse (ParameterError) a coupling interval (``built.coupling_interval_steps``) beyond
     the explicit drag's stability limit 2 tau_p (``shortest_relaxation_time_s``) unless
@@ -185,7 +202,7 @@ class FluidCoupling:
         from fluid.client import FluidClient
         self.scene = scene
         self.built = built
-        self.spec = scene.fluid
+        self.spec = built.fluid_spec
         self.settings = scene.coupling
         from fluid.case import write_channel_case
         # SPEC "Frame", water in the debris block; F3 a wall where the scene's walls close it
