@@ -183,7 +183,7 @@ class Coupling:
     no longer bounds. ``fluid_step_within_tau_p``: the solver's step no longer than the whole
     DEM steps within the shortest tau_p (the automatic interval's length) whatever the
     interval, so that a longer exchange leaves the fluid's step as the automatic interval has
-    it (``fluid_max_delta_t_for``)."""
+    it (``sim.engines.coupling.fluid_spec_for``)."""
     interval_steps: int = 0
     drag: str = DEFAULT_DRAG
     drag_response: str = DEFAULT_DRAG_RESPONSE

@@ -116,9 +116,9 @@ def interval_steps_for(scene, built, dt_s):
 
 def fluid_spec_for(scene, built, dt_s):
     """The fluid as the solver runs it: ``scene.fluid``, with its longest step held to the
-    whole DEM steps within the shortest tau_p when ``coupling.fluid_step_within_tau_p`` (the
-    implicit drag in the water errs with the fluid's step, which a longer exchange would
-    otherwise lengthen with it: one Courant-bound step per interval at the paper's scale)."""
+    whole DEM steps within the shortest tau_p when ``coupling.fluid_step_within_tau_p``: a
+    longer exchange would otherwise lengthen the fluid's step with it, up to one Courant-bound
+    step an exchange, and the water's side of the drag with it (studies/paper_twins/reference)."""
     spec = scene.fluid
     if not scene.coupling.fluid_step_within_tau_p:
         return spec
