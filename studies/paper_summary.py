@@ -71,8 +71,8 @@ WHY = {
         "not run on the paper's mesh (d1 0.02 m, d2 0.04 m: about 90,000 nodes here, hours a cable); "
         "the study preset's coarser mesh (0.1 m x 0.2 m) carries the same cables and loads",
     "Breakage disappears above a bond strength of about 19 MPa at 400 MN/m stiffness":
-        "at the paper's geometry the largest bond stress stays 30 % below the paper's 19 MPa "
-        "(utilisation 0.71 there), so breakage stops 3-6 MPa lower; a net that deflects less "
+        "at the paper's geometry an intact net's largest bond stress (the verdict's figure) "
+        "stays well below the paper's 19 MPa, so breakage stops several MPa lower; a net that deflects less "
         "under the same load carries more tension (a membrane's tension goes as load x span^2 "
         "over its sag), so this points the same way as the retained mass: the paper's net "
         "behaves stiffer than this project's full-scale reading of its bond stiffness. At half "
