@@ -21,6 +21,7 @@ PAPER = {
 }
 THRESHOLD_PHI = PAPER["threshold_solid_fraction"]
 LINEAR_R2_MIN = 0.9      # "about linear": the least-squares fit explains 90 % of the variance
+RANK_CORRELATION_MIN = 0.8   # a consistent trend: |Spearman rho| at least this
 
 
 class Claim:
@@ -29,6 +30,12 @@ class Claim:
 
     def md(self):
         return f"- **{self.text}** — {self.numbers}. Rule: {self.rule}. **{self.verdict}**."
+
+
+def rank_correlation(x, y):
+    """Spearman's rank correlation of y with x (no ties expected)."""
+    rank = lambda a: np.argsort(np.argsort(a))  # noqa: E731
+    return float(np.corrcoef(rank(x), rank(y))[0, 1])
 
 
 def strictly_increasing(values):
@@ -93,8 +100,8 @@ def slope_claims(done, expected_n):
 def growth_then_level(phis, vals):
     """(verdict, rule) for "grows with phi up to ~55 %, then levels off"."""
     rule = ("below the threshold (phi <= 55.08 %) the values rise with phi (Spearman rank correlation "
-            ">= 0.8; with two runs there, the higher phi's value is the larger), and above it the slope "
-            "dv/dphi from the last run at or below 55.08 % (the pivot) to the highest phi is less than half "
+            f">= {RANK_CORRELATION_MIN:g}; with two runs there, the higher phi's value is the larger), "
+            "and above it the slope dv/dphi from the last run at or below 55.08 % (the pivot) to the highest phi is less than half "
             "the mean slope below it (v(pivot) - v(lowest phi)) / (pivot - lowest phi)")
     phis, vals = np.asarray(phis, float), np.asarray(vals, float)
     ok = np.isfinite(vals)
@@ -102,8 +109,7 @@ def growth_then_level(phis, vals):
     below = phis <= THRESHOLD_PHI + 1e-9
     if below.sum() < 2 or not np.any(~below):
         return f"{NA} (needs >= 2 runs up to 55.08 % and one above)", rule
-    from_rank = lambda a: np.argsort(np.argsort(a))  # noqa: E731
-    rho = (float(np.corrcoef(from_rank(phis[below]), from_rank(vals[below]))[0, 1]) if below.sum() >= 3
+    rho = (rank_correlation(phis[below], vals[below]) if below.sum() >= 3
            else float(np.sign(vals[below][np.argmax(phis[below])] - vals[below][np.argmin(phis[below])])))
     i_t = int(np.flatnonzero(below)[np.argmax(phis[below])])
     lo = int(np.argmin(np.where(below, phis, np.inf)))
@@ -111,12 +117,12 @@ def growth_then_level(phis, vals):
     above = np.flatnonzero(~below)
     j = int(above[np.argmax(phis[above])])
     slope_above = (vals[j] - vals[i_t]) / (phis[j] - phis[i_t])
-    grows = rho >= 0.8
+    grows = rho >= RANK_CORRELATION_MIN
     levels = slope_below > 0 and abs(slope_above) < 0.5 * slope_below
     verdict = HOLDS if grows and levels else FAILS
     pivot = "" if np.isclose(phis[i_t], THRESHOLD_PHI) else f"; pivot {100 * phis[i_t]:.2f} %, no run at 55.08 %"
-    return (f"{verdict} (rank correlation up to 55.08 % {rho:.2f}, needs >= 0.8; slope per unit phi "
-            f"{slope_below:.3g} up to it and {slope_above:.3g} above, needs |above| < half the slope up to it{pivot})",
+    return (f"{verdict} (rank correlation up to 55.08 % {rho:.2f}, needs >= {RANK_CORRELATION_MIN:g}; "
+            f"slope per unit phi {slope_below:.3g} up to it and {slope_above:.3g} above, needs |above| < half the slope up to it{pivot})",
             rule)
 
 
@@ -205,9 +211,50 @@ def failure_strength_claims(done, expected_n):
     return [Claim(text, nums, verdict, rule)]
 
 
+# The paper's Figs. 15-16 (Section 3.4.2), one statement per bond strength: how the maximum total
+# tensile force goes with the bond stiffness (sign of the rank correlation, 0 for "no consistent
+# trend") and the failure modes seen. Keyed by the strength in MPa.
+STIFFNESS_STATEMENTS = {
+    5.0: (-1, "every stiffness breaks in Mode I (bottom edge to lateral edges)", {"I"}),
+    13.0: (0, "the failure modes differ between stiffnesses (I, II and IV all appear)", None),
+    20.0: (1, "every stiffness deforms without breaking (Mode IV)", {"IV"}),
+}
+
+
 def failure_stiffness_claims(done, expected_n):
-    return [Claim("(No trend of SPEC's list is about the bond stiffness)", "runs reported in the table above",
-                  "not applicable", "none")]
+    """Figs. 15-16: at each of the paper's three strengths, the maximum total tensile force against
+    the bond stiffness, and the failure modes."""
+    claims = []
+    trend_words = {-1: "falls with", 0: "shows no consistent trend with", 1: "rises with"}
+    for strength, (sign, modes_text, modes) in STIFFNESS_STATEMENTS.items():
+        rs = sorted((r for r in done if np.isclose(r["p"]["bond_strength_Pa"] / 1e6, strength)),
+                    key=lambda r: r["p"]["bond_k_n_per_area_N_m3"])
+        k = [r["p"]["bond_k_n_per_area_N_m3"] for r in rs]
+        force = [r["m"]["max_tensile_N"] for r in rs]
+        text = f"At {strength:g} MPa the maximum total tensile force {trend_words[sign]} the bond stiffness (Fig. 16)"
+        rule = (f"Spearman rank correlation rho of the maximum total tensile force with the stiffness over the runs "
+                f"at {strength:g} MPa (needs >= 3); a consistent trend is |rho| >= {RANK_CORRELATION_MIN:g}")
+        nums = (", ".join(f"{x:.3g} N/m^3: {fmt(f)} N ({r['m']['mode']})" for x, f, r in zip(k, force, rs))
+                or f"no run at {strength:g} MPa")
+        if len(rs) < 3:
+            claims.append(Claim(text, nums, f"{NA} (fewer than 3 runs)", rule))
+        else:
+            rho = rank_correlation(k, force)
+            nums += f"; rho {rho:.2f}, range (max - min) / mean {100 * np.ptp(force) / np.mean(force):.0f} %"
+            ok = abs(rho) < RANK_CORRELATION_MIN if sign == 0 else sign * rho >= RANK_CORRELATION_MIN
+            claims.append(Claim(text, nums, HOLDS if ok else FAILS, rule))
+        text = f"At {strength:g} MPa {modes_text} (Fig. 15)"
+        rule = ("the mode of every run at this strength is " + " or ".join(sorted(modes)) if modes
+                else "the runs at this strength show at least two of the modes I-IV (an intact net with "
+                     "moderate deformation is none of them)")
+        seen = [r["m"]["mode"] for r in rs]
+        nums = ", ".join(f"{x:.3g} N/m^3: {m}" for x, m in zip(k, seen)) or f"no run at {strength:g} MPa"
+        if len(rs) < 2:
+            claims.append(Claim(text, nums, f"{NA} (fewer than 2 runs)", rule))
+        else:
+            ok = set(seen) <= modes if modes else len(set(seen) & {"I", "II", "III", "IV"}) > 1
+            claims.append(Claim(text, nums, HOLDS if ok else FAILS, rule))
+    return claims
 
 
 def components_of(run):

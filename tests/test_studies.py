@@ -320,6 +320,42 @@ def test_loaded_cable_claim():
     assert cables_claims([], 3)[0].verdict.startswith("cannot be evaluated")
 
 
+def _stiffness_run(strength_MPa, k, force_N, mode):
+    return {"p": {"bond_strength_Pa": strength_MPa * 1e6, "bond_k_n_per_area_N_m3": k},
+            "m": {"max_tensile_N": force_N, "mode": mode}}
+
+
+@pytest.mark.parametrize("forces, verdicts", [
+    ((30.0, 20.0, 10.0), ("holds", "does not hold", "does not hold")),      # falls with k
+    ((10.0, 30.0, 20.0), ("does not hold", "holds", "does not hold")),      # rho 0.5: no consistent trend
+    ((10.0, 20.0, 30.0), ("does not hold", "does not hold", "holds")),      # rises with k
+])
+def test_stiffness_trend_claims_read_the_rank_correlation(forces, verdicts):
+    from studies.claims import failure_stiffness_claims
+    ks = (1.5e8, 2e8, 2.5e8)
+    done = [_stiffness_run(s, k, f, "I") for s in (5, 13, 20) for k, f in zip(ks, forces)]
+    trend = {c.text.split(" MPa")[0]: c.verdict for c in failure_stiffness_claims(done, 9) if "Fig. 16" in c.text}
+    assert (trend["At 5"], trend["At 13"], trend["At 20"]) == verdicts
+
+
+def test_stiffness_mode_claims():
+    from studies.claims import failure_stiffness_claims
+    ks = (1.5e8, 2e8, 2.5e8)
+    done = ([_stiffness_run(5, k, 1.0 + i, "I") for i, k in enumerate(ks)]
+            + [_stiffness_run(13, k, 1.0 + i, m) for i, (k, m) in enumerate(zip(ks, ("I", "II", "IV")))]
+            + [_stiffness_run(20, k, 1.0 + i, m) for i, (k, m) in enumerate(zip(ks, ("IV", "IV", "none")))])
+    modes = {c.text.split(" MPa")[0]: c.verdict for c in failure_stiffness_claims(done, 9) if "Fig. 15" in c.text}
+    assert modes == {"At 5": "holds", "At 13": "holds", "At 20": "does not hold"}
+    one_mode = [_stiffness_run(13, k, 1.0 + i, "I") for i, k in enumerate(ks)]
+    c13 = [c for c in failure_stiffness_claims(one_mode, 3) if c.text.startswith("At 13") and "Fig. 15" in c.text]
+    assert c13[0].verdict == "does not hold"
+    intact = [_stiffness_run(13, k, 1.0 + i, m) for i, (k, m) in enumerate(zip(ks, ("IV", "none", "none")))]
+    c13 = [c for c in failure_stiffness_claims(intact, 3) if c.text.startswith("At 13") and "Fig. 15" in c.text]
+    assert c13[0].verdict == "does not hold"      # an intact net is no failure mode
+    missing = [c for c in failure_stiffness_claims(one_mode, 3) if c.text.startswith("At 5")]
+    assert all(c.verdict.startswith("cannot be evaluated") for c in missing)
+
+
 # ---------------------------------------------------------------------------------------
 # Group II normalises by F_T = m_T g sin(theta), m_T the grains plus the block's water
 
