@@ -189,6 +189,15 @@ def strength_transition_verdict(strengths_MPa, broken_bonds):
                       else f" (every run up to {max(strengths_MPa):g} MPa broke)")
 
 
+def implied_note(runs, label):
+    """Which of the runs (``label(run)`` each) were not run: an intact run at a lower strength
+    stands for them (studies.summarize.implied_by_intact)."""
+    implied = [label(r) for r in runs if "implied_by" in r]
+    if not implied:
+        return ""
+    return f" ({', '.join(implied)} not run: an intact run at a lower strength is the same run)"
+
+
 def failure_strength_claims(done, expected_n):
     rs = sorted(done, key=lambda r: r["p"]["bond_strength_Pa"])
     s = [r["p"]["bond_strength_Pa"] / 1e6 for r in rs]
@@ -203,6 +212,7 @@ def failure_strength_claims(done, expected_n):
     if np.any(np.isfinite(sig)):
         nums += (f"; the largest bond stress of Eq. 22 reached {np.nanmax(sig) / 1e6:.3g} MPa "
                  f"(largest utilisation {np.nanmax([r['m'].get('max_utilisation', np.nan) for r in rs]):.3g})")
+    nums += implied_note(rs, lambda r: f"{r['p']['bond_strength_Pa'] / 1e6:g} MPa")
     if len(rs) < 2:
         return [Claim(text, nums or "no runs", f"{NA} (fewer than 2 runs)", rule)]
     verdict = on_fewer(strength_transition_verdict(s, [r["m"]["broken_bonds"] for r in rs]), len(rs), expected_n)
@@ -236,6 +246,7 @@ def failure_stiffness_claims(done, expected_n):
                 f"at {strength:g} MPa (needs >= 3); a consistent trend is |rho| >= {RANK_CORRELATION_MIN:g}")
         nums = (", ".join(f"{x:.3g} N/m^3: {fmt(f)} N ({r['m']['mode']})" for x, f, r in zip(k, force, rs))
                 or f"no run at {strength:g} MPa")
+        nums += implied_note(rs, lambda r: f"{r['p']['bond_k_n_per_area_N_m3']:.3g} N/m^3")
         if len(rs) < 3:
             claims.append(Claim(text, nums, f"{NA} (fewer than 3 runs)", rule))
         else:

@@ -632,7 +632,7 @@ def cost_of_runs():
             if name == "smoke.table":
                 continue
             for r in rows_of(study, name)[1]:
-                if r["stem"] in seen:
+                if r["stem"] in seen or "implied_by" in r:
                     continue
                 seen.add(r["stem"])
                 n, w, c = out.get(r["p"]["preset"], (0, 0.0, 0.0))
@@ -660,12 +660,13 @@ def readme_rows():
             rows, done, _ = table_rows(study, name)
             if not done:
                 continue
-            wall = sum(r["run"]["wall_time_s"] for r in done) / 60
+            ran = [r for r in done if "implied_by" not in r]
+            wall = sum(r["run"]["wall_time_s"] for r in ran) / 60
             claims = STUDY_KINDS.get(kind).claims(done, len(rows))
             finds = "; ".join(f"{c.text}: {c.verdict}" for c in claims if verdict_word(c.verdict) != "not applicable")
             presets = ", ".join(f"`{x}`" for x in sorted({p["preset"] for _, _, p, _ in rows}))
             shown = os.path.relpath(table, R.REPO if "table" in R.STUDIES[study] and table == default else study_dir)
-            lines.append(f"| `{study}` | `{shown}` | {presets} | {len(done)} of {len(rows)} | {wall:.0f} min | {finds or 'see its summary'} |")
+            lines.append(f"| `{study}` | `{shown}` | {presets} | {len(ran)} of {len(rows)}{f' (+{len(done) - len(ran)} intact at a lower strength)' if len(ran) < len(done) else ''} | {wall:.0f} min | {finds or 'see its summary'} |")
     return lines
 
 

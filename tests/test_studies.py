@@ -356,6 +356,26 @@ def test_stiffness_mode_claims():
     assert all(c.verdict.startswith("cannot be evaluated") for c in missing)
 
 
+def test_an_intact_run_stands_for_the_same_scene_at_a_higher_strength():
+    from studies.summarize import implied_by_intact
+
+    def row(line, strength_MPa, k=4e8):
+        return (line, f"s{strength_MPa}", {"bond_strength_Pa": strength_MPa * 1e6, "bond_k_n_per_area_N_m3": k,
+                                           "tag": f"_s{strength_MPa}", "seed": 0}, f"stem{line}")
+
+    def done(r, broken, utilisation):
+        return dict(line=r[0], desc=r[1], p=r[2], stem=r[3], path=f"/x/{r[3]}.h5", run={},
+                    m={"broken_bonds": broken, "max_utilisation": utilisation, "wall_time_s": 100.0})
+    intact, broke = done(row(1, 10), 0, 0.5), done(row(2, 6), 3, 1.0)
+    got = implied_by_intact(row(3, 20), [intact, broke])
+    assert got["implied_by"] == (1, "s10") and got["path"] == "/x/stem1.h5"
+    assert got["m"]["max_utilisation"] == pytest.approx(0.25)      # same stresses, twice the strength
+    assert math.isnan(got["m"]["wall_time_s"]) and got["p"]["bond_strength_Pa"] == 20e6
+    assert implied_by_intact(row(4, 8), [intact, broke]) is None             # below the intact run
+    assert implied_by_intact(row(5, 20, k=2e8), [intact, broke]) is None     # another scene
+    assert implied_by_intact(row(6, 20), [broke]) is None                    # that net broke
+
+
 # ---------------------------------------------------------------------------------------
 # Group II normalises by F_T = m_T g sin(theta), m_T the grains plus the block's water
 
