@@ -195,7 +195,7 @@ def implied_note(runs, label):
     implied = [label(r) for r in runs if "implied_by" in r]
     if not implied:
         return ""
-    return f" ({', '.join(implied)} not run: an intact run at a lower strength is the same run)"
+    return f" ({', '.join(implied)} not run: they stand on an intact run at a lower strength)"
 
 
 def failure_strength_claims(done, expected_n):

@@ -27,7 +27,8 @@ Definitions used in the tables and claims
 * max elongation: the largest ``series/net/max_elongation_x_m``;
 * failure mode: ``studies.failure_modes.classify`` with its default parameters;
 * a row not run whose scene differs from a run without a broken bond only by a higher bond
-  strength is that run, with the utilisation scaled (``implied_by_intact``): it is not run.
+  strength, at which that run's stresses stay below 0.9 of it, stands on that run with the
+  utilisation scaled (``implied_by_intact``): the strength enters only the break test.
 """
 import argparse
 import os
@@ -79,22 +80,29 @@ def load_done(study_dir, table, search):
 
 # what may differ between a row and the intact run that stands for it
 STRENGTH_KEYS = ("bond_strength_Pa", "tag", "description")
+# the largest utilisation a row may have through an intact run's stresses: two reruns of one
+# scene drift apart (design.table's intact 16 and 19 MPa rows: peak force 2.6 %, total tensile
+# force 0.6 % apart), so a row that would come close to breaking is run
+IMPLIED_MAX_UTILISATION = 0.9
 
 
 def implied_by_intact(row, done):
-    """The run a row not run would be: a done run of the same scene at a lower bond strength in
-    which no bond broke. The strength enters only the break test (sim/engines/breakage.py), so
-    an intact net is the same run at any higher strength; only the utilisation scales. None if
-    there is no such run."""
+    """The run a row not run stands on: a done run of the same scene at a lower bond strength in
+    which no bond broke, and whose stresses stay below IMPLIED_MAX_UTILISATION of the row's
+    strength. The strength enters the dynamics only through the break test
+    (sim/engines/breakage.py): below it such a row is that run's scene, as a rerun of it would be;
+    only the utilisation scales. None if there is no such run."""
     line, desc, p, stem = row
+
+    def utilisation(r):
+        return r["m"]["max_utilisation"] * r["p"]["bond_strength_Pa"] / p["bond_strength_Pa"]
     same = [r for r in done if not r.get("implied_by") and r["m"].get("broken_bonds", 1) == 0
-            and r["p"]["bond_strength_Pa"] < p["bond_strength_Pa"]
+            and r["p"]["bond_strength_Pa"] < p["bond_strength_Pa"] and utilisation(r) <= IMPLIED_MAX_UTILISATION
             and all(r["p"].get(k) == v for k, v in p.items() if k not in STRENGTH_KEYS)]
     if not same:
         return None
     src = max(same, key=lambda r: r["p"]["bond_strength_Pa"])
-    m = dict(src["m"], wall_time_s=np.nan,
-             max_utilisation=src["m"]["max_utilisation"] * src["p"]["bond_strength_Pa"] / p["bond_strength_Pa"])
+    m = dict(src["m"], wall_time_s=np.nan, max_utilisation=utilisation(src))
     return dict(line=line, desc=desc, p=p, stem=stem, path=src["path"], run=src["run"], m=m,
                 implied_by=(src["line"], src["desc"]))
 
@@ -130,8 +138,8 @@ def ran_text(done, rows):
     implied = sum(1 for r in done if "implied_by" in r)
     text = f"{len(done) - implied} of {len(rows)}"
     if implied:
-        text += (f"; {implied} more are an intact run at a lower bond strength (the strength enters only "
-                 f"the break test, so an intact net is the same run at any higher strength)")
+        text += (f"; {implied} more stand on an intact run at a lower bond strength (the strength enters "
+                 f"only the break test; its stresses stay below {IMPLIED_MAX_UTILISATION:g} of theirs)")
     return text
 
 

@@ -374,6 +374,9 @@ def test_an_intact_run_stands_for_the_same_scene_at_a_higher_strength():
     assert implied_by_intact(row(4, 8), [intact, broke]) is None             # below the intact run
     assert implied_by_intact(row(5, 20, k=2e8), [intact, broke]) is None     # another scene
     assert implied_by_intact(row(6, 20), [broke]) is None                    # that net broke
+    close = done(row(7, 10), 0, 0.95)
+    assert implied_by_intact(row(8, 10.4), [close]) is None                  # would come close to breaking
+    assert implied_by_intact(row(9, 11), [close])["m"]["max_utilisation"] == pytest.approx(0.95 * 10 / 11)
 
 
 # ---------------------------------------------------------------------------------------
