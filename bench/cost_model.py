@@ -6,17 +6,21 @@ on whole runs of larger ones, each alone on the machine, with 1 and with 2 OpenM
 
 Each run is a fresh process (``run_one``) that builds the 35 deg, phi 0.4983, Barrier I scene
 and runs it whole; its record keeps what the fit needs from its HDF5 ``series/cost`` (wall time,
-steps, bodies, interactions at every report) and ``series/fluid`` (the coupling's gather,
-exchange, waiting and solver times), so that ``--fit`` needs no run file. Rates, from the
-CALIBRATION runs: the DEM's wall time per interaction and step (the run's, less the exchanges
-and the waits for the solver, over its step-weighted mean interactions) and the interactions
-per grain (beyond the bonds), the exchange's time and the solver's step, each at the runs'
-sizes (interactions, grains, cells).
-The check predicts every run from its scene alone (steps, grains, bonds, exchanges, cells) and
-compares with its measured stepping wall time, whole and by part; the whole runs' checks go
-to the rates as ``whole_runs``, which describe() quotes beside its estimate of the same preset
-and fluid. Runs already in the results
-file are not rerun unless named with --only."""
+steps, bodies, interactions and real ones at every report) and ``series/fluid`` (the coupling's
+gather, exchange, waiting and solver times), by report interval (``segments``), so that ``--fit``
+needs no run file. Rates, from the CALIBRATION runs: the DEM's time per step as
+t_0 + c_body N + c_pair (I - R) + c_real R + k (solver time per step), one least-squares fit over
+every report interval of every calibration run (each weighted by its own size, so that the
+small scenes count as much as the large); the interactions per grain (beyond the bonds), the
+exchange's time and the fluid step's, each at the runs' sizes (grains, cells); and the contacts
+per grain along the simulated time of the longest whole run of each size (``PROFILE_FILES``
+adds kept whole runs where the calibration run of that size is short).
+The check predicts every run from its scene alone (steps, grains, nodes, bonds, end time,
+exchanges, cells, fluid steps per exchange) and compares with its measured stepping wall time,
+whole and by part; the whole runs' checks go to the rates as ``whole_runs``, which describe()
+quotes beside its estimate of the same preset and fluid. Runs already in the results file are
+not rerun unless named with --only; a record without report intervals (an older one) is
+checked, not fitted."""
 import argparse
 import json
 import os
@@ -43,6 +47,10 @@ RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "paper_fast_mixture": ("paper_fast", "mixture", None),
 }
 CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture", "design_mixture_1.5s")
+# whole runs of the same scene whose contacts along time stand for a size whose calibration
+# run is short (design_mixture_1.5s ends before the debris piles up behind the net)
+PROFILE_FILES = (HERE.parent / "studies/group1_slope/kept_paper/debris_impact_paper_fast_mixture_theta35_phi0.4983_I_g1.h5",)
+SEGMENTS = 20             # report intervals a record keeps for the fit
 # checked on the others: quick whole, and at the paper's scale the whole 7.5 s runs on 2 threads
 PAPER_SCALE_WHOLE = ("design_mixture_7.5s", "paper_fast_mixture")
 RUNS_BY_THREADS = {1: [n for n in RUNS if n not in PAPER_SCALE_WHOLE], 2: list(RUNS)}
@@ -61,32 +69,65 @@ def run_one(name, out_dir):
         p["end_time_s"] = end
     built = build(debris_impact.scene_from_params(p))
     coupled = built.coupling is not None
+    from sim.cost import fluid_steps_per_exchange
     rec = dict(name=name, preset=preset, fluid=fluid, end_time_s=built.scene.run.end_time_s, dt_s=built.dt_s,
                grains=len(built.debris.ids), nodes=len(built.placed.body_ids),
                bonds=len(built.placed.bond_body_ids), cells=built.coupling.mesh.n_cells if coupled else 0,
-               interval_steps=built.coupling_interval_steps if coupled else 0)
+               interval_steps=built.coupling_interval_steps if coupled else 0,
+               fluid_steps_per_exchange=fluid_steps_per_exchange(built.coupling_interval_steps * built.dt_s,
+                                                                 built.fluid_spec.max_delta_t_s) if coupled else 0)
     wall = run(built, progress=False)
     rec.update(steps=int(O.iter), wall_s=float(wall), exchanges=built.coupling.exchanges if coupled else 0)
-    rec.update(_aggregates(built.scene.outputs.h5_path))
+    rec.update(_aggregates(built.scene.outputs.h5_path, rec["grains"], rec["bonds"]))
     print("COST_RECORD " + json.dumps(rec), flush=True)
 
 
-def _aggregates(h5_path):
-    """What the fit reads from a run's HDF5 file: step-weighted mean bodies and interactions, the
-    DEM's own wall time, the exchanges' and the solver's."""
+FLUID_PARTS = ("gather_s", "exchange_s", "fluid_wait_s", "fluid_solver_s")
+
+
+def _series(h5_path):
+    """series/cost and the cumulative coupling times of series/fluid (zeros for a dry run),
+    at every report."""
     import h5py
     with h5py.File(h5_path, "r") as f:
-        c = {k: f["series/cost"][k][:, 0] for k in ("steps", "wall_s", "bodies", "interactions")}
-        fl = {k: float(f["series/fluid"][f"wall_{k}"][-1, 0]) for k in ("gather_s", "exchange_s", "fluid_wait_s",
-                                                                        "fluid_solver_s")} \
-            if "series/fluid" in f else dict.fromkeys(("gather_s", "exchange_s", "fluid_wait_s", "fluid_solver_s"), 0.0)
+        c = {k: f["series/cost"][k][:, 0].astype(float)
+             for k in ("time_s", "steps", "wall_s", "bodies", "interactions", "real_interactions")}
+        for k in FLUID_PARTS:
+            c[k] = (f["series/fluid"][f"wall_{k}"][:, 0].astype(float) if "series/fluid" in f
+                    else np.zeros_like(c["steps"]))
+    return c
+
+
+def contacts_profile(c, grains, bonds):
+    """The contacts per grain (real interactions beyond the bonds) along the simulated time."""
+    return {"grains": grains, "time_s": [float(x) for x in c["time_s"]],
+            "per_grain": [float(x) for x in np.maximum(0.0, c["real_interactions"] - bonds) / grains]}
+
+
+def _aggregates(h5_path, grains, bonds):
+    """What the fit reads from a run's HDF5 file: step-weighted mean bodies and interactions, the
+    DEM's own wall time, the exchanges' and the solver's, whole and by report interval."""
+    c = _series(h5_path)
     d_steps = np.diff(c["steps"])
-    mean = {k: float(np.sum(0.5 * (c[k][1:] + c[k][:-1]) * d_steps) / np.sum(d_steps)) for k in ("bodies", "interactions")}
-    coupling = fl["gather_s"] + fl["exchange_s"]
+    mean = {k: float(np.sum(0.5 * (c[k][1:] + c[k][:-1]) * d_steps) / np.sum(d_steps))
+            for k in ("bodies", "interactions", "real_interactions")}
+    dem = c["wall_s"] - c["gather_s"] - c["exchange_s"] - c["fluid_wait_s"]
+    cuts = np.unique(np.linspace(0, len(c["steps"]) - 1, SEGMENTS + 1).astype(int))
+    segments = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        sl = slice(a, b + 1)
+        steps = float(c["steps"][b] - c["steps"][a])
+        if steps > 0:
+            segments.append(dict(steps=steps, dem_wall_s=float(dem[b] - dem[a]),
+                                 solver_s=float(c["fluid_solver_s"][b] - c["fluid_solver_s"][a]),
+                                 **{k: float(np.mean(c[k][sl])) for k in ("bodies", "interactions", "real_interactions")}))
+    coupling = float(c["gather_s"][-1] + c["exchange_s"][-1])
     return dict(mean_bodies=mean["bodies"], mean_interactions=mean["interactions"],
+                mean_real_interactions=mean["real_interactions"],
                 reported_wall_s=float(c["wall_s"][-1] - c["wall_s"][0]), reported_steps=int(c["steps"][-1] - c["steps"][0]),
-                coupling_s=coupling, fluid_wait_s=fl["fluid_wait_s"], solver_s=fl["fluid_solver_s"],
-                dem_wall_s=float(c["wall_s"][-1] - c["wall_s"][0]) - coupling - fl["fluid_wait_s"])
+                coupling_s=coupling, fluid_wait_s=float(c["fluid_wait_s"][-1]), solver_s=float(c["fluid_solver_s"][-1]),
+                dem_wall_s=float(dem[-1] - dem[0]), segments=segments,
+                contacts_profile=contacts_profile(c, grains, bonds))
 
 
 def _table(points):
@@ -101,15 +142,50 @@ def _table(points):
     return [[float(x), float(y)] for x, y, _ in out]
 
 
-def fit(records):
+def fit(records, profile_files=PROFILE_FILES):
     """The rates from the CALIBRATION runs' records."""
+    from scipy.optimize import nnls
     cal = [r for r in records if r["name"] in CALIBRATION]
-    dem = _table((r["mean_interactions"], r["dem_wall_s"] / r["reported_steps"] / r["mean_interactions"]) for r in cal)
+    rows, target = [], []
+    for r in cal:
+        for g in r["segments"]:
+            per_step = g["dem_wall_s"] / g["steps"]
+            x = [1.0, g["bodies"], max(0.0, g["interactions"] - g["real_interactions"]), g["real_interactions"],
+                 g["solver_s"] / g["steps"]]
+            rows.append([v / per_step for v in x])      # relative error: each scene's size counts alike
+            target.append(1.0)
+    coef, _ = nnls(np.array(rows), np.array(target))
+    dem_step = dict(zip(("base_s", "body_s", "pair_s", "real_s", "solver_share"), (float(v) for v in coef)))
     coupled = [r for r in cal if r["exchanges"]]
     per_grain = _table((r["grains"], (r["mean_interactions"] - r["bonds"]) / r["grains"]) for r in cal)
-    return dict(dem_interaction_step_s=dem, interactions_per_grain=per_grain,
+    profiles = {}
+    for p in [r["contacts_profile"] for r in cal] + [_profile_of_file(f) for f in profile_files if f.exists()]:
+        if p["time_s"][-1] > profiles.get(p["grains"], {"time_s": [0.0]})["time_s"][-1]:
+            profiles[p["grains"]] = p
+    return dict(dem_step=dem_step, interactions_per_grain=per_grain,
+                contacts_per_grain=[profiles[g] for g in sorted(profiles)],
                 exchange_s=_table((r["grains"], r["coupling_s"] / r["exchanges"]) for r in coupled),
-                solver_step_s=_table((r["cells"], r["solver_s"] / r["exchanges"]) for r in coupled))
+                fluid_step_s=_table((r["cells"], r["solver_s"] / r["exchanges"] / (r.get("fluid_steps_per_exchange") or 1))
+                                    for r in coupled))
+
+
+def _profile_of_file(path):
+    """The contacts profile of a kept whole run: its grains are its first bodies less the net's
+    nodes; its bonds, the real interactions of its first report (the block's grains barely
+    touch there)."""
+    import h5py
+    with h5py.File(path, "r") as f:
+        nodes = len(f["final/node_initial_positions_m"])
+    c = _series(path)
+    return contacts_profile(c, int(c["bodies"][0]) - nodes, float(c["real_interactions"][0]))
+
+
+def predict(rates, rec):
+    """A record's stepping wall time predicted from its scene alone."""
+    from sim import cost
+    return cost.predicted_wall_s(rates, steps=rec["steps"], grains=rec["grains"], bonds=rec["bonds"],
+                                 nodes=rec["nodes"], end_time_s=rec["end_time_s"], exchanges=rec["exchanges"],
+                                 cells=rec["cells"], fluid_steps=rec.get("fluid_steps_per_exchange") or 1)
 
 
 def check(records, rates):
@@ -117,13 +193,17 @@ def check(records, rates):
     from sim import cost
     out = {}
     for rec in records:
-        pred = cost.predicted_wall_s(rates, steps=rec["steps"], grains=rec["grains"], bonds=rec["bonds"],
-                                     exchanges=rec["exchanges"], cells=rec["cells"])
         inter = cost.estimated_interactions(rec["grains"], rec["bonds"], rates)
-        dem = rec["reported_steps"] * cost.dem_step_s(rates, inter)
+        real = min(inter, cost.estimated_real_interactions(rec["grains"], rec["bonds"], rec["end_time_s"], rates))
+        solver = (rec.get("fluid_steps_per_exchange") or 1) * cost.fluid_step_s(rates, rec["cells"]) if rec["exchanges"] else 0.0
+        dem = rec["reported_steps"] * cost.dem_step_s(rates, rec["grains"] + rec["nodes"], inter, real,
+                                                      solver * rec["exchanges"] / rec["steps"])
+        pred = predict(rates, rec)
         out[rec["name"]] = dict(measured_wall_s=rec["wall_s"], predicted_wall_s=pred, error=pred / rec["wall_s"] - 1,
                                 dem_error=dem / rec["dem_wall_s"] - 1,
                                 interactions_error=inter / rec["mean_interactions"] - 1,
+                                real_interactions_error=(real / rec["mean_real_interactions"] - 1
+                                                         if "mean_real_interactions" in rec else None),
                                 exchange_error=(cost.exchange_s(rates, rec["grains"]) * rec["exchanges"] / rec["coupling_s"] - 1
                                                 if rec["exchanges"] else None),
                                 calibration=rec["name"] in CALIBRATION)
@@ -182,7 +262,9 @@ def main():
             RESULTS.write_text(json.dumps(done, indent=2))
             rec = mine["runs"][name]
             print(f"{threads} thread(s) {name}: {rec['steps']} steps in {rec['wall_s']:.0f} s", flush=True)
-        if not all(n in mine["runs"] for n in CALIBRATION):
+        if not all("segments" in mine["runs"].get(n, {}) for n in CALIBRATION):
+            print(f"{threads} thread(s): the calibration runs {', '.join(CALIBRATION)} are not all recorded "
+                  f"by report interval: run them (--only)")
             continue
         records = list(mine["runs"].values())
         rates = fit(records)
@@ -198,6 +280,8 @@ def main():
         RESULTS.write_text(json.dumps(done, indent=2))
         for name, c in mine["check"].items():
             parts = f"DEM {100 * c['dem_error']:+.1f} %, interactions {100 * c['interactions_error']:+.1f} %"
+            if c["real_interactions_error"] is not None:
+                parts += f", real ones {100 * c['real_interactions_error']:+.1f} %"
             if c["exchange_error"] is not None:
                 parts += f", exchanges {100 * c['exchange_error']:+.1f} %"
             print(f"{threads} thread(s) {name:22s} measured {c['measured_wall_s']:8.0f} s predicted "

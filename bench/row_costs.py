@@ -21,6 +21,7 @@ import time
 
 import h5py
 
+from bench.cost_model import predict
 from sim.debris_impact import PRESETS
 from studies.runs import ROW_OMP_THREADS
 
@@ -96,9 +97,7 @@ def main():
         th = str(row["omp_threads"] or ROW_OMP_THREADS)
         if rates and th in rates["threads"]:
             r = rates["threads"][th]
-            row["predicted_wall_s"] = cost.predicted_wall_s(
-                r, steps=rec["steps"], grains=rec["grains"], bonds=rec["bonds"],
-                exchanges=rec["exchanges"], cells=rec["cells"])
+            row["predicted_wall_s"] = predict(r, rec)
             row["over_predicted"] = row["wall_s"] / row["predicted_wall_s"]
         groups.setdefault(f"{row['preset']} {row['fluid']} ({rec['grains']} grains, {row['steps']} steps)", []).append(row)
     summary = {}

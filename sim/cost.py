@@ -1,19 +1,24 @@
 """What a run will cost in wall time, from rates measured on a machine (bench/cost_model.py
 writes them to ``sim/cost_rates.json``):
 
-    wall = steps c_dem(I) I + exchanges t_exchange(G)
-           + exchanges max(0, t_solver(C) - the DEM's time between exchanges)
+    wall  = steps t_dem + exchanges (t_exchange(G) + max(0, n_f t_fluid(C) - t_dem steps / exchanges))
+    t_dem = t_0 + c_body N + c_pair (I - R) + c_real R + k n_f t_fluid(C) exchanges / steps
 
-I interactions the collider keeps (bonds, contacts and pairs near contact), G grains and C
-cells per exchange. None of the three is linear in its size on these machines: c_dem(I), the
-DEM's time per interaction and step (its bodies' share included), is highest in the smallest
-scenes (the engines' fixed cost per step) and rises again in the largest (the caches no
-longer hold them); the exchange's time t_exchange(G) is flat up to about a thousand grains.
-Each is therefore measured at a few sizes and interpolated between them in log-log, held
-beyond the ends. The solver runs beside the DEM between exchanges and adds only where its step
-outlasts the DEM's interval. I is estimated from the scene: the bonds plus n(G) G, with the
-interactions per grain n(G) measured and interpolated the same way. Rates per thread count;
-a run is predicted with the rates of its OpenMP threads."""
+N bodies (grains and barrier nodes), I interactions the collider keeps, R of them real (bonds
+and contacts), n_f fluid steps per exchange, t_fluid(C) a fluid step on C cells. A real
+interaction runs the contact law, a pair near contact only its geometry test, so the two are
+priced apart: the debris piled behind the net has several times the contacts of the flow
+(series/cost of any run), so that a rate fitted on the flow alone falls short of a whole run.
+The DEM's coefficients come from one least-squares fit over the report intervals of the
+calibration runs, flow and deposit alike; k is what the solver beside the DEM takes from it
+(the cores they share). The solver runs beside the DEM between exchanges and adds to the wall
+time only where its steps outlast the DEM's interval. The exchange's time t_exchange(G) and the
+fluid step's t_fluid(C) are measured at a few sizes and interpolated in log-log, held beyond
+the ends. I and R are estimated from the scene: I = bonds + n_I(G) G, with the interactions per
+grain n_I(G) measured and interpolated the same way, and R = bonds + G r, r the contacts per
+grain averaged over the run's simulated time along r(t) measured on a whole run of the nearest
+size (held past its end). Rates per thread count; a run is predicted with the rates of its
+OpenMP threads."""
 import json
 import math
 import os
@@ -48,9 +53,29 @@ def estimated_interactions(grains, bonds, rates):
     return bonds + _log_log(rates["interactions_per_grain"], grains) * grains
 
 
-def dem_step_s(rates, interactions):
-    """The DEM's wall time per step with I interactions: c_dem(I) I."""
-    return _log_log(rates["dem_interaction_step_s"], interactions) * interactions
+def mean_contacts_per_grain(rates, grains, end_time_s):
+    """r(t) of the measured whole run nearest in grains, averaged over [0, end_time_s]."""
+    prof = min(rates["contacts_per_grain"], key=lambda p: abs(math.log(p["grains"] / grains)))
+    t, r = np.asarray(prof["time_s"], float), np.asarray(prof["per_grain"], float)
+    if end_time_s <= t[0]:
+        return float(r[0])
+    inside = t < end_time_s
+    ts = np.append(t[inside], end_time_s)
+    rs = np.append(r[inside], np.interp(end_time_s, t, r))
+    area = np.trapz(rs, ts) + r[0] * t[0]       # r held at its first value before the first report
+    return float(area / end_time_s)
+
+
+def estimated_real_interactions(grains, bonds, end_time_s, rates):
+    return bonds + mean_contacts_per_grain(rates, grains, end_time_s) * grains
+
+
+def dem_step_s(rates, bodies, interactions, real, solver_s_per_step=0.0):
+    """The DEM's wall time per step: t_0 + c_body N + c_pair (I - R) + c_real R + k x the
+    solver's time per DEM step."""
+    c = rates["dem_step"]
+    return (c["base_s"] + c["body_s"] * bodies + c["pair_s"] * max(0.0, interactions - real)
+            + c["real_s"] * real + c["solver_share"] * solver_s_per_step)
 
 
 def exchange_s(rates, grains):
@@ -58,37 +83,50 @@ def exchange_s(rates, grains):
     return _log_log(rates["exchange_s"], grains)
 
 
-def solver_s(rates, cells):
-    """The solver's step between two exchanges."""
-    return _log_log(rates["solver_step_s"], cells)
+def fluid_step_s(rates, cells):
+    """One step of the solver."""
+    return _log_log(rates["fluid_step_s"], cells)
 
 
-def predicted_wall_s(rates, *, steps, grains, bonds, exchanges=0, cells=0):
-    """The run's stepping wall time in s (build, packing and settling not included)."""
-    per_step = dem_step_s(rates, estimated_interactions(grains, bonds, rates))
+def fluid_steps_per_exchange(interval_s, fluid_max_delta_t_s):
+    """The solver's steps between two exchanges: its longest step (maxDeltaT) within the
+    exchange interval; one where the step may span the whole interval."""
+    if not fluid_max_delta_t_s or fluid_max_delta_t_s >= interval_s:
+        return 1
+    return math.ceil(interval_s / fluid_max_delta_t_s - 1e-9)
+
+
+def predicted_wall_s(rates, *, steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0,
+                     fluid_steps=1):
+    """The run's stepping wall time in s (build, packing and settling not included);
+    ``fluid_steps`` the solver's steps per exchange."""
+    inter = estimated_interactions(grains, bonds, rates)
+    real = min(inter, estimated_real_interactions(grains, bonds, end_time_s, rates))
+    solver = fluid_steps * fluid_step_s(rates, cells) if exchanges else 0.0
+    per_step = dem_step_s(rates, grains + nodes, inter, real, solver * exchanges / steps)
     wall = steps * per_step
     if exchanges:
-        dem_per_interval = per_step * steps / exchanges
-        wall += exchanges * (exchange_s(rates, grains) + max(0.0, solver_s(rates, cells) - dem_per_interval))
+        wall += exchanges * (exchange_s(rates, grains) + max(0.0, solver - per_step * steps / exchanges))
     return wall
 
 
-def describe_cost(steps, grains, bonds, exchanges=0, cells=0, n_threads=None, case=None):
+def describe_cost(steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0, fluid_steps=1, n_threads=None,
+                  case=None):
     """'expected about N min (...)', or why no estimate can be given. ``case`` ("<preset>
     <fluid>"): where a whole run of it was checked against its estimate (bench/cost_model.py's
     ``whole_runs``), how far off that estimate was."""
     measured = load_rates()
     n = threads() if n_threads is None else n_threads
-    if measured is None or str(n) not in measured["threads"]:
+    if measured is None or "dem_step" not in measured["threads"].get(str(n), {}):
         return f"no cost estimate: no rates measured for {n} thread(s) (/usr/bin/python3 -m bench.cost_model)"
-    wall = predicted_wall_s(measured["threads"][str(n)], steps=steps, grains=grains, bonds=bonds,
-                            exchanges=exchanges, cells=cells)
+    wall = predicted_wall_s(measured["threads"][str(n)], steps=steps, grains=grains, bonds=bonds, nodes=nodes,
+                            end_time_s=end_time_s, exchanges=exchanges, cells=cells, fluid_steps=fluid_steps)
     text = (f"expected about {math.ceil(wall / 60)} min on {n} thread(s) at the rates measured on "
             f"{measured['machine']} ({measured['date']}; bare YADE {measured['bare_M_particle_steps_s']:.2g} M "
             f"particle-steps/s there), alone")
     whole = measured["threads"][str(n)].get("whole_runs", {}).get(case)
     if whole:
-        text += (f"; a whole `{case}` run alone took {whole['measured_wall_s'] / whole['predicted_wall_s']:.1f}x "
+        text += (f"; a whole `{case}` run alone took {whole['measured_wall_s'] / whole['predicted_wall_s']:.2f}x "
                  f"its estimate there ({whole['measured_wall_s'] / 60:.0f} min, {whole['date']})")
     beside = measured.get("rows_beside", {}).get(str(n))
     if beside:

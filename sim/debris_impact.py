@@ -169,14 +169,18 @@ def scene_from_params(p):
 def describe(built, case=None):
     """The scene's size, step and expected cost; ``case`` ("<preset> <fluid>") for the checks of
     whole runs of it (sim.cost.describe_cost)."""
-    from .cost import describe_cost
-    steps = math.ceil(built.scene.run.end_time_s / built.dt_s)
+    from .cost import describe_cost, fluid_steps_per_exchange
+    end_time_s = built.scene.run.end_time_s
+    steps = math.ceil(end_time_s / built.dt_s)
     grains = len(built.debris.ids)
     nodes = len(built.placed.body_ids)
     bonds = len(built.placed.bond_body_ids)
     coupled = built.coupling is not None
-    cost = describe_cost(steps, grains, bonds,
+    cost = describe_cost(steps, grains, bonds, nodes, end_time_s,
                          exchanges=steps // built.coupling_interval_steps if coupled else 0,
-                         cells=built.coupling.mesh.n_cells if coupled else 0, case=case)
+                         cells=built.coupling.mesh.n_cells if coupled else 0,
+                         fluid_steps=fluid_steps_per_exchange(built.coupling_interval_steps * built.dt_s,
+                                                              built.fluid_spec.max_delta_t_s) if coupled else 1,
+                         case=case)
     return (f"{grains} grains, {nodes} barrier nodes, {bonds} bonds; "
             f"dt = {built.dt_s:.3g} s (limit {built.dt_limit_s:.3g} s), {steps} steps, {cost}")
