@@ -78,6 +78,11 @@ WHY = {
         "behaves stiffer than this project's full-scale reading of its bond stiffness. At half "
         "scale without the net similarity the bonds carry about a quarter of the full-scale "
         "stress and none breaks",
+    "At 20 MPa every stiffness deforms without breaking (Mode IV) (Fig. 15)":
+        "at half scale the net is relatively four times stiffer (the same wires on half the span under "
+        "half the load per area): only the softest deflects past a quarter of its height, the others "
+        "hold with a moderate deformation (mode 'none'); at the paper's geometry every stiffness bulges "
+        "past it",
     "Retained mass (Barriers I-III at phi 23.73 %, H2 1.06 m, 35 deg)":
         "at the paper's geometry the net deflects 1.7 to 2.5 times as far as the paper's Fig. 18 "
         "shows and its free top edge sags to two thirds or three quarters of its height; no bond "
