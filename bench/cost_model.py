@@ -51,9 +51,9 @@ CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture",
 # run is short (design_mixture_1.5s ends before the debris piles up behind the net)
 PROFILE_FILES = (HERE.parent / "studies/group1_slope/kept_paper/debris_impact_paper_fast_mixture_theta35_phi0.4983_I_g1.h5",)
 SEGMENTS = 20             # report intervals a record keeps for the fit
-# checked on the others: quick whole, and at the paper's scale the whole 7.5 s runs on 2 threads
-PAPER_SCALE_WHOLE = ("design_mixture_7.5s", "paper_fast_mixture")
-RUNS_BY_THREADS = {1: [n for n in RUNS if n not in PAPER_SCALE_WHOLE], 2: list(RUNS)}
+# checked on the others: quick whole, and at the paper's scale the whole 7.5 s runs (the
+# `design` one, an hour on 2 threads, only there)
+RUNS_BY_THREADS = {1: [n for n in RUNS if n != "design_mixture_7.5s"], 2: list(RUNS)}
 
 
 def run_one(name, out_dir):
@@ -98,10 +98,20 @@ def _series(h5_path):
     return c
 
 
+PROFILE_POINTS = 101      # times a contacts profile keeps, evenly spaced over the run
+
+
 def contacts_profile(c, grains, bonds):
     """The contacts per grain (real interactions beyond the bonds) along the simulated time."""
-    return {"grains": grains, "time_s": [float(x) for x in c["time_s"]],
-            "per_grain": [float(x) for x in np.maximum(0.0, c["real_interactions"] - bonds) / grains]}
+    return resampled({"grains": grains, "time_s": c["time_s"],
+                      "per_grain": np.maximum(0.0, c["real_interactions"] - bonds) / grains})
+
+
+def resampled(profile):
+    """A profile at PROFILE_POINTS even times over its span."""
+    t = np.linspace(profile["time_s"][0], profile["time_s"][-1], PROFILE_POINTS)
+    return {"grains": profile["grains"], "time_s": [float(x) for x in t],
+            "per_grain": [float(x) for x in np.interp(t, profile["time_s"], profile["per_grain"])]}
 
 
 def _aggregates(h5_path, grains, bonds):
@@ -158,12 +168,16 @@ def fit(records, profile_files=PROFILE_FILES):
     dem_step = dict(zip(("base_s", "body_s", "pair_s", "real_s", "solver_share"), (float(v) for v in coef)))
     coupled = [r for r in cal if r["exchanges"]]
     per_grain = _table((r["grains"], (r["mean_interactions"] - r["bonds"]) / r["grains"]) for r in cal)
-    profiles = {}
-    for p in [r["contacts_profile"] for r in cal] + [_profile_of_file(f) for f in profile_files if f.exists()]:
-        if p["time_s"][-1] > profiles.get(p["grains"], {"time_s": [0.0]})["time_s"][-1]:
-            profiles[p["grains"]] = p
+    profiles = []       # the longest-simulated profile of each size (grains within 10 %)
+    measured = [resampled(r["contacts_profile"]) for r in cal] + [_profile_of_file(f) for f in profile_files if f.exists()]
+    for p in sorted(measured, key=lambda p: p["grains"]):
+        if profiles and p["grains"] < 1.1 * profiles[-1]["grains"]:
+            if p["time_s"][-1] > profiles[-1]["time_s"][-1]:
+                profiles[-1] = p
+        else:
+            profiles.append(p)
     return dict(dem_step=dem_step, interactions_per_grain=per_grain,
-                contacts_per_grain=[profiles[g] for g in sorted(profiles)],
+                contacts_per_grain=profiles,
                 exchange_s=_table((r["grains"], r["coupling_s"] / r["exchanges"]) for r in coupled),
                 fluid_step_s=_table((r["cells"], r["solver_s"] / r["exchanges"] / (r.get("fluid_steps_per_exchange") or 1))
                                     for r in coupled))

@@ -82,3 +82,30 @@ def test_describe_quotes_how_far_off_a_whole_run_of_the_same_case_was(monkeypatc
     assert "a whole `paper_fast mixture` run alone took 1.20x its estimate there (50 min, 2026-12-21)" in text
     assert "whole" not in cost.describe_cost(10_000, 1_000, 400, 200, 3.0, n_threads=2, case="quick dry")
     assert "whole" not in cost.describe_cost(10_000, 1_000, 400, 200, 3.0, n_threads=2)
+
+
+def test_the_fit_recovers_the_coefficients_its_report_intervals_were_made_with():
+    from bench import cost_model
+    true = dict(base_s=1e-5, body_s=5e-8, pair_s=4e-8, real_s=2e-7, solver_share=0.3)
+    sizes = {"test_dry": (127, 1.0), "test_mixture": (128, 2.0), "reference_mixture": (252, 2.2),
+             "study_mixture": (843, 3.0), "design_mixture_1.5s": (6748, 1.5)}
+    records = []
+    for k, (name, (grains, end_s)) in enumerate(sizes.items()):
+        segments = []
+        for j in range(6):          # contacts rising into the deposit, a solver beside some of it
+            bodies, inter = (1.6 - 0.1 * j) * grains, (4 + 0.3 * (j * 7 % 5)) * grains     # grains leave
+            real, solver = (1 + j) * 0.4 * grains, 1e-4 * (j % 3) * k
+            per_step = (true["base_s"] + true["body_s"] * bodies + true["pair_s"] * (inter - real)
+                        + true["real_s"] * real + true["solver_share"] * solver)
+            segments.append(dict(steps=1000.0, dem_wall_s=1000 * per_step, solver_s=1000 * solver, bodies=bodies,
+                                 interactions=inter, real_interactions=real))
+        records.append(dict(name=name, grains=grains, bonds=grains, mean_interactions=4.5 * grains, exchanges=10,
+                            coupling_s=0.01 * grains, solver_s=0.5, cells=grains, fluid_steps_per_exchange=2,
+                            segments=segments, contacts_profile={"grains": grains, "time_s": [0.0, end_s],
+                                                                 "per_grain": [0.0, end_s]}))
+    rates = cost_model.fit(records, profile_files=())
+    assert rates["dem_step"] == pytest.approx(true, rel=1e-6)
+    # 127 and 128 grains are one size: its longer profile (2 s) stands for it
+    assert [(p["grains"], p["time_s"][-1]) for p in rates["contacts_per_grain"]] == [
+        (128, 2.0), (252, 2.2), (843, 3.0), (6748, 1.5)]
+    assert rates["fluid_step_s"][0][1] == pytest.approx(0.5 / 10 / 2)      # a fluid step, two an exchange
