@@ -1,5 +1,5 @@
-"""The cost model of ``sim.cost``: its rates fitted on whole runs of small presets, then checked
-on whole runs of larger ones, each alone on the machine, with 1 and with 2 OpenMP threads.
+"""The cost model of ``sim.cost``: its rates fitted on whole runs of a few presets, then checked
+on whole runs of others, each alone on the machine, with 1 and with 2 OpenMP threads.
 
     /usr/bin/python3 -m bench.cost_model [--threads N ...] [--only NAME ...] [--fit]
         -> bench/cost_model_results.json (every run and the check), sim/cost_rates.json (the rates)
@@ -8,13 +8,13 @@ Each run is a fresh process (``run_one``) that builds the 35 deg, phi 0.4983, Ba
 and runs it whole; its record keeps what the fit needs from its HDF5 ``series/cost`` (wall time,
 steps, bodies, interactions and real ones at every report) and ``series/fluid`` (the coupling's
 gather, exchange, waiting and solver times), by report interval (``segments``), so that ``--fit``
-needs no run file. Rates, from the CALIBRATION runs: the DEM's time per step as
-t_0 + c_body N + c_pair (I - R) + c_real R + k (solver time per step), one least-squares fit over
-every report interval of every calibration run (each weighted by its own size, so that the
-small scenes count as much as the large); the interactions per grain (beyond the bonds), the
-exchange's time and the fluid step's, each at the runs' sizes (grains, cells); and the contacts
-per grain along the simulated time of the longest whole run of each size (``PROFILE_FILES``
-adds kept whole runs where the calibration run of that size is short).
+needs no run file. Rates, from the CALIBRATION runs (whole runs, one per scene size but the
+first and the paper's): the DEM's time per step as t_0 + c_pair (I - R) + c_real R per size, a
+least-squares fit over the report intervals of that size's runs (flow and deposit), relative
+to each interval's time, with c_move N dt, the collider's part, fitted on the size run at two
+steps (the paper's: `design` for 1.5 s and `paper_fast` whole); the solver's share k of the cores from the dry and the coupled run of the first size; the
+interactions per grain (beyond the bonds), the exchange's time and the fluid step's, each at
+the runs' sizes (grains, cells); and the contacts per grain along each size's longest run.
 The check predicts every run from its scene alone (steps, grains, nodes, bonds, end time,
 exchanges, cells, fluid steps per exchange) and compares with its measured stepping wall time,
 whole and by part; the whole runs' checks go to the rates as ``whole_runs``, which describe()
@@ -46,14 +46,14 @@ RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "design_mixture_7.5s": ("design", "mixture", 7.5),
     "paper_fast_mixture": ("paper_fast", "mixture", None),
 }
-CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture", "design_mixture_1.5s")
-# whole runs of the same scene whose contacts along time stand for a size whose calibration
-# run is short (design_mixture_1.5s ends before the debris piles up behind the net)
-PROFILE_FILES = (HERE.parent / "studies/group1_slope/kept_paper/debris_impact_paper_fast_mixture_theta35_phi0.4983_I_g1.h5",)
+# whole runs, one scene size each but the first (dry and coupled: the solver's share) and the
+# paper's (two steps: the collider's share; the 1.5 s run's flow, the whole run's deposit)
+CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture", "design_mixture_1.5s",
+               "paper_fast_mixture")
+SOLVER_SHARE_RUNS = ("test_dry", "test_mixture")
 SEGMENTS = 20             # report intervals a record keeps for the fit
-# checked on the others: quick whole, and at the paper's scale the whole 7.5 s runs (the
-# `design` one, an hour on 2 threads, only there)
-RUNS_BY_THREADS = {1: [n for n in RUNS if n != "design_mixture_7.5s"], 2: list(RUNS)}
+# checked on the others: quick whole, and at the paper's scale the whole 7.5 s `design` run
+RUNS_BY_THREADS = {1: list(RUNS), 2: list(RUNS)}
 
 
 def run_one(name, out_dir):
@@ -152,46 +152,80 @@ def _table(points):
     return [[float(x), float(y)] for x, y, _ in out]
 
 
-def fit(records, profile_files=PROFILE_FILES):
+def _nnls_rows(intervals, columns, known=()):
+    """Least-squares rows of the report intervals ((interval, its run's record) pairs), relative
+    to each one's DEM time per step (so that every size counts alike), the ``known`` terms
+    ((coefficient, column) pairs) taken off."""
+    rows, target = [], []
+    for g, rec in intervals:
+        per_step = g["dem_wall_s"] / g["steps"]
+        rows.append([col(g, rec) / per_step for col in columns])
+        target.append(1.0 - sum(k * col(g, rec) for k, col in known) / per_step)
+    return np.array(rows), np.array(target)
+
+
+def _one(g, rec):
+    return 1.0
+
+
+def _pairs(g, rec):
+    return max(0.0, g["interactions"] - g["real_interactions"])
+
+
+def _real(g, rec):
+    return g["real_interactions"]
+
+
+def _moved(g, rec):
+    """Bodies x the step: what the collider's sorts per step go with (the distance a body moves
+    in a step against its sweep)."""
+    return g["bodies"] * rec["dt_s"]
+
+
+def _solver(g, rec):
+    return g["solver_s"] / g["steps"]
+
+
+DEM_TERMS = (("base_s", _one), ("pair_s", _pairs), ("real_s", _real))     # per scene size
+
+
+def fit(records):
     """The rates from the CALIBRATION runs' records."""
     from scipy.optimize import nnls
     cal = [r for r in records if r["name"] in CALIBRATION]
-    rows, target = [], []
-    for r in cal:
-        for g in r["segments"]:
-            per_step = g["dem_wall_s"] / g["steps"]
-            x = [1.0, g["bodies"], max(0.0, g["interactions"] - g["real_interactions"]), g["real_interactions"],
-                 g["solver_s"] / g["steps"]]
-            rows.append([v / per_step for v in x])      # relative error: each scene's size counts alike
-            target.append(1.0)
-    coef, _ = nnls(np.array(rows), np.array(target))
-    dem_step = dict(zip(("base_s", "body_s", "pair_s", "real_s", "solver_share"), (float(v) for v in coef)))
+    terms = [c for _, c in DEM_TERMS]
+    both = [(g, r) for r in cal if r["name"] in SOLVER_SHARE_RUNS for g in r["segments"]]
+    solver_share = float(nnls(*_nnls_rows(both, terms + [_moved, _solver]))[0][-1])
+    # the collider's share from the sizes run at two steps or more (alone it follows the constant)
+    stepped = [(g, r) for group in _size_groups(cal) if len({r["dt_s"] for r in group}) > 1
+               for r in group for g in r["segments"]]
+    moved = float(nnls(*_nnls_rows(stepped, terms + [_moved], [(solver_share, _solver)]))[0][-1]) if stepped else 0.0
+    sizes = []
+    for group in _size_groups(cal):
+        rows = _nnls_rows([(g, r) for r in group for g in r["segments"]], terms,
+                          [(solver_share, _solver), (moved, _moved)])
+        coef, _ = nnls(*rows)
+        sizes.append(dict(grains=group[0]["grains"], **{k: float(v) for (k, _), v in zip(DEM_TERMS, coef)}))
     coupled = [r for r in cal if r["exchanges"]]
     per_grain = _table((r["grains"], (r["mean_interactions"] - r["bonds"]) / r["grains"]) for r in cal)
-    profiles = []       # the longest-simulated profile of each size (grains within 10 %)
-    measured = [resampled(r["contacts_profile"]) for r in cal] + [_profile_of_file(f) for f in profile_files if f.exists()]
-    for p in sorted(measured, key=lambda p: p["grains"]):
-        if profiles and p["grains"] < 1.1 * profiles[-1]["grains"]:
-            if p["time_s"][-1] > profiles[-1]["time_s"][-1]:
-                profiles[-1] = p
-        else:
-            profiles.append(p)
-    return dict(dem_step=dem_step, interactions_per_grain=per_grain,
+    profiles = [resampled(max((r["contacts_profile"] for r in group), key=lambda p: p["time_s"][-1]))
+                for group in _size_groups(cal)]
+    return dict(dem_step=sizes, solver_share=solver_share, moved_s_per_s=moved, interactions_per_grain=per_grain,
                 contacts_per_grain=profiles,
                 exchange_s=_table((r["grains"], r["coupling_s"] / r["exchanges"]) for r in coupled),
                 fluid_step_s=_table((r["cells"], r["solver_s"] / r["exchanges"] / (r.get("fluid_steps_per_exchange") or 1))
                                     for r in coupled))
 
 
-def _profile_of_file(path):
-    """The contacts profile of a kept whole run: its grains are its first bodies less the net's
-    nodes; its bonds, the real interactions of its first report (the block's grains barely
-    touch there)."""
-    import h5py
-    with h5py.File(path, "r") as f:
-        nodes = len(f["final/node_initial_positions_m"])
-    c = _series(path)
-    return contacts_profile(c, int(c["bodies"][0]) - nodes, float(c["real_interactions"][0]))
+def _size_groups(records):
+    """The records by scene size, ascending: grains within 10 % are one size."""
+    groups = []
+    for r in sorted(records, key=lambda r: r["grains"]):
+        if groups and r["grains"] < 1.1 * groups[-1][0]["grains"]:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    return groups
 
 
 def predict(rates, rec):
@@ -210,8 +244,8 @@ def check(records, rates):
         inter = cost.estimated_interactions(rec["grains"], rec["bonds"], rates)
         real = min(inter, cost.estimated_real_interactions(rec["grains"], rec["bonds"], rec["end_time_s"], rates))
         solver = (rec.get("fluid_steps_per_exchange") or 1) * cost.fluid_step_s(rates, rec["cells"]) if rec["exchanges"] else 0.0
-        dem = rec["reported_steps"] * cost.dem_step_s(rates, rec["grains"] + rec["nodes"], inter, real,
-                                                      solver * rec["exchanges"] / rec["steps"])
+        dem = rec["reported_steps"] * cost.dem_step_s(rates, rec["grains"], inter, real, rec["grains"] + rec["nodes"],
+                                                      rec["dt_s"], solver * rec["exchanges"] / rec["steps"])
         pred = predict(rates, rec)
         out[rec["name"]] = dict(measured_wall_s=rec["wall_s"], predicted_wall_s=pred, error=pred / rec["wall_s"] - 1,
                                 dem_error=dem / rec["dem_wall_s"] - 1,

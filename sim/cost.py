@@ -2,23 +2,27 @@
 writes them to ``sim/cost_rates.json``):
 
     wall  = steps t_dem + exchanges (t_exchange(G) + max(0, n_f t_fluid(C) - t_dem steps / exchanges))
-    t_dem = t_0 + c_body N + c_pair (I - R) + c_real R + k n_f t_fluid(C) exchanges / steps
+    t_dem = t_0(G) + c_pair(G) (I - R) + c_real(G) R + c_move N dt + k n_f t_fluid(C) exchanges / steps
 
-N bodies (grains and barrier nodes), I interactions the collider keeps, R of them real (bonds
-and contacts), n_f fluid steps per exchange, t_fluid(C) a fluid step on C cells. A real
-interaction runs the contact law, a pair near contact only its geometry test, so the two are
-priced apart: the debris piled behind the net has several times the contacts of the flow
-(series/cost of any run), so that a rate fitted on the flow alone falls short of a whole run.
-The DEM's coefficients come from one least-squares fit over the report intervals of the
-calibration runs, flow and deposit alike; k is what the solver beside the DEM takes from it
-(the cores they share). The solver runs beside the DEM between exchanges and adds to the wall
-time only where its steps outlast the DEM's interval. The exchange's time t_exchange(G) and the
-fluid step's t_fluid(C) are measured at a few sizes and interpolated in log-log, held beyond
-the ends. I and R are estimated from the scene: I = bonds + n_I(G) G, with the interactions per
-grain n_I(G) measured and interpolated the same way, and R = bonds + G r, r the contacts per
-grain averaged over the run's simulated time along r(t) measured on a whole run of the nearest
-size (held past its end). Rates per thread count; a run is predicted with the rates of its
-OpenMP threads."""
+I interactions the collider keeps, R of them real (bonds and contacts), G grains, N bodies
+(grains and nodes), dt the step (the collider sorts more often per step the farther a body
+moves in one), n_f fluid
+steps per exchange, t_fluid(C) a fluid step on C cells. A real interaction runs the contact law,
+a pair near contact only its geometry test, so the two are priced apart: the debris piled
+behind the net holds several times the contacts of the flow (series/cost of any run). The
+coefficients are fitted per scene size on the report intervals of a whole calibration run of
+that size, flow and deposit alike, and interpolated between sizes in log G, held beyond: per
+real interaction a step costs more in a larger scene (the caches hold less of it), and t_0
+carries the bodies and the engines' fixed cost. c_move is fitted on a scene size run at two
+steps, k, what the solver beside the DEM takes from it (the cores they share), on a dry and a
+mixture run of one scene. The solver runs
+beside the DEM between exchanges and adds to the wall time only where its steps outlast the
+DEM's interval. t_exchange(G) and t_fluid(C) are measured at a few sizes and interpolated in
+log-log, held beyond the ends. I and R are estimated from the scene: I = bonds + n_I(G) G, with
+the interactions per grain n_I(G) measured and interpolated the same way, and R = bonds + G r,
+r the contacts per grain averaged over the run's simulated time along r(t) measured on the
+whole calibration run of the nearest size (held past its end). Rates per thread count; a run is
+predicted with the rates of its OpenMP threads."""
 import json
 import math
 import os
@@ -70,12 +74,15 @@ def estimated_real_interactions(grains, bonds, end_time_s, rates):
     return bonds + mean_contacts_per_grain(rates, grains, end_time_s) * grains
 
 
-def dem_step_s(rates, bodies, interactions, real, solver_s_per_step=0.0):
-    """The DEM's wall time per step: t_0 + c_body N + c_pair (I - R) + c_real R + k x the
+def dem_step_s(rates, grains, interactions, real, bodies, dt_s, solver_s_per_step=0.0):
+    """The DEM's wall time per step: t_0 + c_pair (I - R) + c_real R at the coefficients of
+    ``grains`` (linear in log G between the calibrated sizes), plus c_move N dt and k x the
     solver's time per DEM step."""
-    c = rates["dem_step"]
-    return (c["base_s"] + c["body_s"] * bodies + c["pair_s"] * max(0.0, interactions - real)
-            + c["real_s"] * real + c["solver_share"] * solver_s_per_step)
+    sizes = rates["dem_step"]
+    at = lambda key: float(np.interp(math.log(grains), [math.log(c["grains"]) for c in sizes],  # noqa: E731
+                                     [c[key] for c in sizes]))
+    return (at("base_s") + at("pair_s") * max(0.0, interactions - real) + at("real_s") * real
+            + rates["moved_s_per_s"] * bodies * dt_s + rates["solver_share"] * solver_s_per_step)
 
 
 def exchange_s(rates, grains):
@@ -96,14 +103,13 @@ def fluid_steps_per_exchange(interval_s, fluid_max_delta_t_s):
     return math.ceil(interval_s / fluid_max_delta_t_s - 1e-9)
 
 
-def predicted_wall_s(rates, *, steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0,
-                     fluid_steps=1):
+def predicted_wall_s(rates, *, steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0, fluid_steps=1):
     """The run's stepping wall time in s (build, packing and settling not included);
     ``fluid_steps`` the solver's steps per exchange."""
     inter = estimated_interactions(grains, bonds, rates)
     real = min(inter, estimated_real_interactions(grains, bonds, end_time_s, rates))
     solver = fluid_steps * fluid_step_s(rates, cells) if exchanges else 0.0
-    per_step = dem_step_s(rates, grains + nodes, inter, real, solver * exchanges / steps)
+    per_step = dem_step_s(rates, grains, inter, real, grains + nodes, end_time_s / steps, solver * exchanges / steps)
     wall = steps * per_step
     if exchanges:
         wall += exchanges * (exchange_s(rates, grains) + max(0.0, solver - per_step * steps / exchanges))
@@ -117,7 +123,7 @@ def describe_cost(steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0,
     ``whole_runs``), how far off that estimate was."""
     measured = load_rates()
     n = threads() if n_threads is None else n_threads
-    if measured is None or "dem_step" not in measured["threads"].get(str(n), {}):
+    if measured is None or "solver_share" not in measured["threads"].get(str(n), {}):
         return f"no cost estimate: no rates measured for {n} thread(s) (/usr/bin/python3 -m bench.cost_model)"
     wall = predicted_wall_s(measured["threads"][str(n)], steps=steps, grains=grains, bonds=bonds, nodes=nodes,
                             end_time_s=end_time_s, exchanges=exchanges, cells=cells, fluid_steps=fluid_steps)

@@ -3,14 +3,19 @@ import pytest
 
 from sim import cost
 
-# a step costs 0.1 ms, 0.1 us a body, 0.2 us a pair near contact, 0.8 us a real interaction and
-# half the solver's time per step; 3 interactions per grain; contacts per grain 0.5 up to 1 s,
-# rising to 1 at 2 s and 2 at 3 s; an exchange 3 ms with 1,000 grains and 4 ms with 2,000, a fluid
-# step 6 ms on 1,000 cells and 501 ms on 100,000
-RATES = dict(dem_step=dict(base_s=1e-4, body_s=1e-7, pair_s=2e-7, real_s=8e-7, solver_share=0.5),
-             interactions_per_grain=[[10, 3.0], [1e5, 3.0]],
+# at 1,000 grains a step costs 0.1 ms, 0.2 us a pair near contact and 0.8 us a real
+# interaction (at 10,000 grains: 0.3 ms, 0.2 us and 1.6 us), 50 us per body and second of step
+# (the collider) and half the solver's time per step; 3 interactions per grain; contacts per
+# grain 0.5 up to 1 s, rising to 1 at 2 s and 2 at 3 s; an exchange 3 ms with 1,000 grains and
+# 4 ms with 2,000, a fluid step 6 ms on 1,000 cells and 501 ms on 100,000
+RATES = dict(dem_step=[dict(grains=1_000, base_s=1e-4, pair_s=2e-7, real_s=8e-7),
+                       dict(grains=10_000, base_s=3e-4, pair_s=2e-7, real_s=1.6e-6)],
+             moved_s_per_s=50e-6, solver_share=0.5, interactions_per_grain=[[10, 3.0], [1e5, 3.0]],
              contacts_per_grain=[{"grains": 1_000, "time_s": [1.0, 2.0, 3.0], "per_grain": [0.5, 1.0, 2.0]}],
              exchange_s=[[1_000, 3e-3], [2_000, 4e-3]], fluid_step_s=[[1_000, 6e-3], [100_000, 0.501]])
+KW = dict(steps=10_000, grains=1_000, bonds=400, nodes=200, end_time_s=3.0)      # dt 0.3 ms
+REAL = 400 + 1_000 * 2.75 / 3                     # the contacts' mean along the profile, 0 to 3 s
+DRY_STEP = 1e-4 + 2e-7 * (3_400 - REAL) + 8e-7 * REAL + 50e-6 * 1_200 * 3e-4
 
 
 def test_the_contacts_per_grain_are_averaged_over_the_run_and_held_past_the_profile():
@@ -21,24 +26,25 @@ def test_the_contacts_per_grain_are_averaged_over_the_run_and_held_past_the_prof
     assert cost.mean_contacts_per_grain(RATES, 1_000, 5.0) == pytest.approx((whole + 2 * 2.0) / 5)
 
 
-def test_a_dry_run_costs_its_steps_at_its_bodies_pairs_and_real_interactions():
-    # 1,000 grains, 400 bonds, 200 nodes, 3 s: I = 400 + 3,000; R = 400 + 1,000 x 2.75 / 3
-    real = 400 + 1_000 * 2.75 / 3
-    per_step = 1e-4 + 1e-7 * 1_200 + 2e-7 * (3_400 - real) + 8e-7 * real
-    wall = cost.predicted_wall_s(RATES, steps=10_000, grains=1_000, bonds=400, nodes=200, end_time_s=3.0)
-    assert wall == pytest.approx(10_000 * per_step)
+def test_a_dry_run_costs_its_steps_at_its_pairs_real_interactions_and_moves():
+    assert cost.predicted_wall_s(RATES, **KW) == pytest.approx(10_000 * DRY_STEP)
+
+
+def test_the_coefficients_go_linearly_in_log_grains_between_the_sizes_and_are_held_beyond():
+    mid = 10 ** 3.5          # halfway in log G: base 0.2 ms, real 1.2 us
+    assert cost.dem_step_s(RATES, mid, 1_000, 1_000, 0, 0.0) == pytest.approx(2e-4 + 1.2e-6 * 1_000)
+    assert cost.dem_step_s(RATES, 100, 1_000, 1_000, 0, 0.0) == pytest.approx(1e-4 + 8e-7 * 1_000)
+    assert cost.dem_step_s(RATES, 1e5, 1_000, 1_000, 0, 0.0) == pytest.approx(3e-4 + 1.6e-6 * 1_000)
 
 
 def test_a_coupled_run_adds_its_exchanges_the_solvers_share_and_the_solver_where_it_outlasts_the_dem():
-    kw = dict(steps=10_000, grains=1_000, bonds=400, nodes=200, end_time_s=3.0, exchanges=100, fluid_steps=2)
-    real = 400 + 1_000 * 2.75 / 3
-    dry_step = 1e-4 + 1e-7 * 1_200 + 2e-7 * (3_400 - real) + 8e-7 * real
+    kw = dict(KW, exchanges=100, fluid_steps=2)
     solver = 2 * 6e-3                                               # two fluid steps an exchange
-    step = dry_step + 0.5 * solver * 100 / 10_000
+    step = DRY_STEP + 0.5 * solver * 100 / 10_000
     hidden = cost.predicted_wall_s(RATES, cells=1_000, **kw)        # 12 ms < 100 steps of the DEM
     assert hidden == pytest.approx(10_000 * step + 100 * 3e-3)
     solver = 2 * 0.501
-    step = dry_step + 0.5 * solver * 100 / 10_000
+    step = DRY_STEP + 0.5 * solver * 100 / 10_000
     slow = cost.predicted_wall_s(RATES, cells=100_000, **kw)        # 1 s > 100 steps of the DEM
     assert slow == pytest.approx(10_000 * step + 100 * (3e-3 + solver - 100 * step))
 
@@ -86,26 +92,33 @@ def test_describe_quotes_how_far_off_a_whole_run_of_the_same_case_was(monkeypatc
 
 def test_the_fit_recovers_the_coefficients_its_report_intervals_were_made_with():
     from bench import cost_model
-    true = dict(base_s=1e-5, body_s=5e-8, pair_s=4e-8, real_s=2e-7, solver_share=0.3)
-    sizes = {"test_dry": (127, 1.0), "test_mixture": (128, 2.0), "reference_mixture": (252, 2.2),
-             "study_mixture": (843, 3.0), "design_mixture_1.5s": (6748, 1.5)}
+    sizes = {127: dict(base_s=2e-5, pair_s=1e-8, real_s=1e-7), 252: dict(base_s=3e-5, pair_s=2e-8, real_s=2e-7),
+             843: dict(base_s=4e-5, pair_s=3e-8, real_s=2.5e-7), 6748: dict(base_s=1e-4, pair_s=4e-8, real_s=5e-7)}
+    moved, share = 2e-3, 0.3
+    runs = {"test_dry": (127, 1.0, 1e-5, 0), "test_mixture": (128, 2.0, 1e-5, 1), "reference_mixture": (252, 2.2, 1e-5, 1),
+            "study_mixture": (843, 3.0, 2.5e-5, 1), "design_mixture_1.5s": (6748, 1.5, 2.5e-5, 1),
+            "paper_fast_mixture": (6748, 7.5, 6e-5, 1)}
     records = []
-    for k, (name, (grains, end_s)) in enumerate(sizes.items()):
+    for name, (grains, end_s, dt_s, coupled) in runs.items():
+        c = sizes[127 if grains == 128 else grains]
         segments = []
-        for j in range(6):          # contacts rising into the deposit, a solver beside some of it
-            bodies, inter = (1.6 - 0.1 * j) * grains, (4 + 0.3 * (j * 7 % 5)) * grains     # grains leave
-            real, solver = (1 + j) * 0.4 * grains, 1e-4 * (j % 3) * k
-            per_step = (true["base_s"] + true["body_s"] * bodies + true["pair_s"] * (inter - real)
-                        + true["real_s"] * real + true["solver_share"] * solver)
+        for j in range(6):          # grains leaving, contacts rising into the deposit, a solver beside
+            bodies, inter = (1.6 - 0.1 * j) * grains, (4 + 0.3 * (j * 7 % 5)) * grains
+            real, solver = (1 + j) * 0.4 * grains, coupled * 1e-4 * (1 + j % 3)
+            per_step = (c["base_s"] + c["pair_s"] * (inter - real) + c["real_s"] * real + moved * bodies * dt_s
+                        + share * solver)
             segments.append(dict(steps=1000.0, dem_wall_s=1000 * per_step, solver_s=1000 * solver, bodies=bodies,
                                  interactions=inter, real_interactions=real))
-        records.append(dict(name=name, grains=grains, bonds=grains, mean_interactions=4.5 * grains, exchanges=10,
-                            coupling_s=0.01 * grains, solver_s=0.5, cells=grains, fluid_steps_per_exchange=2,
-                            segments=segments, contacts_profile={"grains": grains, "time_s": [0.0, end_s],
-                                                                 "per_grain": [0.0, end_s]}))
-    rates = cost_model.fit(records, profile_files=())
-    assert rates["dem_step"] == pytest.approx(true, rel=1e-6)
-    # 127 and 128 grains are one size: its longer profile (2 s) stands for it
+        records.append(dict(name=name, grains=grains, bonds=grains, mean_interactions=4.5 * grains, dt_s=dt_s,
+                            exchanges=10 * coupled, coupling_s=0.01 * grains, solver_s=0.5, cells=grains,
+                            fluid_steps_per_exchange=2, segments=segments,
+                            contacts_profile={"grains": grains, "time_s": [0.0, end_s], "per_grain": [0.0, end_s]}))
+    rates = cost_model.fit(records)
+    assert rates["solver_share"] == pytest.approx(share, rel=1e-6)
+    assert rates["moved_s_per_s"] == pytest.approx(moved, rel=1e-6)
+    for got, (grains, want) in zip(rates["dem_step"], sizes.items()):
+        assert got == pytest.approx(dict(grains=grains, **want), rel=1e-6)
+    # 127 and 128 grains are one size, as are the two 6,748-grain runs: the longer profile stands for it
     assert [(p["grains"], p["time_s"][-1]) for p in rates["contacts_per_grain"]] == [
-        (128, 2.0), (252, 2.2), (843, 3.0), (6748, 1.5)]
+        (128, 2.0), (252, 2.2), (843, 3.0), (6748, 7.5)]
     assert rates["fluid_step_s"][0][1] == pytest.approx(0.5 / 10 / 2)      # a fluid step, two an exchange
