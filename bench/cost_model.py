@@ -12,9 +12,10 @@ needs no run file. Rates, from the CALIBRATION runs (whole runs, one per scene s
 first and the paper's): the DEM's time per step as t_0 + c_pair (I - R) + c_real R per size, a
 least-squares fit over the report intervals of that size's runs (flow and deposit), relative
 to each interval's time, with c_move N dt, the collider's part, fitted on the size run at two
-steps (the paper's: `design` for 1.5 s and `paper_fast` whole); the solver's share k of the cores from the dry and the coupled run of the first size; the
-interactions per grain (beyond the bonds), the exchange's time and the fluid step's, each at
-the runs' sizes (grains, cells); and the contacts per grain along each size's longest run.
+steps (the paper's: `design` for 1.5 s and `paper_fast` whole); the solver's share k of the
+cores from the dry and the coupled run of the first size; the interactions per grain (beyond
+the bonds), the exchange's time and the fluid step's, each at the runs' sizes (grains, cells);
+and the contacts per grain along each size's longest run.
 The check predicts every run from its scene alone (steps, grains, nodes, bonds, end time,
 exchanges, cells, fluid steps per exchange) and compares with its measured stepping wall time,
 whole and by part; the whole runs' checks go to the rates as ``whole_runs``, which describe()
@@ -228,12 +229,17 @@ def _size_groups(records):
     return groups
 
 
+def _scene_of(rec):
+    """What sim.cost predicts a record's run from: its scene alone."""
+    return dict(steps=rec["steps"], grains=rec["grains"], bonds=rec["bonds"], nodes=rec["nodes"],
+                end_time_s=rec["end_time_s"], exchanges=rec["exchanges"], cells=rec["cells"],
+                fluid_steps=rec.get("fluid_steps_per_exchange") or 1)
+
+
 def predict(rates, rec):
     """A record's stepping wall time predicted from its scene alone."""
     from sim import cost
-    return cost.predicted_wall_s(rates, steps=rec["steps"], grains=rec["grains"], bonds=rec["bonds"],
-                                 nodes=rec["nodes"], end_time_s=rec["end_time_s"], exchanges=rec["exchanges"],
-                                 cells=rec["cells"], fluid_steps=rec.get("fluid_steps_per_exchange") or 1)
+    return cost.predicted_wall_s(rates, **_scene_of(rec))
 
 
 def check(records, rates):
@@ -241,11 +247,8 @@ def check(records, rates):
     from sim import cost
     out = {}
     for rec in records:
-        inter = cost.estimated_interactions(rec["grains"], rec["bonds"], rates)
-        real = min(inter, cost.estimated_real_interactions(rec["grains"], rec["bonds"], rec["end_time_s"], rates))
-        solver = (rec.get("fluid_steps_per_exchange") or 1) * cost.fluid_step_s(rates, rec["cells"]) if rec["exchanges"] else 0.0
-        dem = rec["reported_steps"] * cost.dem_step_s(rates, rec["grains"], inter, real, rec["grains"] + rec["nodes"],
-                                                      rec["dt_s"], solver * rec["exchanges"] / rec["steps"])
+        inter, real, _, per_step = cost.predicted_step(rates, **_scene_of(rec))
+        dem = rec["reported_steps"] * per_step
         pred = predict(rates, rec)
         out[rec["name"]] = dict(measured_wall_s=rec["wall_s"], predicted_wall_s=pred, error=pred / rec["wall_s"] - 1,
                                 dem_error=dem / rec["dem_wall_s"] - 1,

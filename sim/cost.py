@@ -103,13 +103,20 @@ def fluid_steps_per_exchange(interval_s, fluid_max_delta_t_s):
     return math.ceil(interval_s / fluid_max_delta_t_s - 1e-9)
 
 
-def predicted_wall_s(rates, *, steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0, fluid_steps=1):
-    """The run's stepping wall time in s (build, packing and settling not included);
-    ``fluid_steps`` the solver's steps per exchange."""
+def predicted_step(rates, *, steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0, fluid_steps=1):
+    """(I, R, the solver's time per exchange, the DEM's time per step) of a run predicted from
+    its scene; ``fluid_steps`` the solver's steps per exchange."""
     inter = estimated_interactions(grains, bonds, rates)
     real = min(inter, estimated_real_interactions(grains, bonds, end_time_s, rates))
     solver = fluid_steps * fluid_step_s(rates, cells) if exchanges else 0.0
     per_step = dem_step_s(rates, grains, inter, real, grains + nodes, end_time_s / steps, solver * exchanges / steps)
+    return inter, real, solver, per_step
+
+
+def predicted_wall_s(rates, *, steps, grains, exchanges=0, **scene):
+    """The run's stepping wall time in s (build, packing and settling not included); ``scene``
+    as predicted_step takes it."""
+    _, _, solver, per_step = predicted_step(rates, steps=steps, grains=grains, exchanges=exchanges, **scene)
     wall = steps * per_step
     if exchanges:
         wall += exchanges * (exchange_s(rates, grains) + max(0.0, solver - per_step * steps / exchanges))
