@@ -46,6 +46,7 @@ RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "design_mixture_1.5s": ("design", "mixture", 1.5),
     "design_mixture_7.5s": ("design", "mixture", 7.5),
     "paper_fast_mixture": ("paper_fast", "mixture", None),
+    "paper_mixture": ("paper", "mixture", None),
 }
 # whole runs, one scene size each but the first (dry and coupled: the solver's share) and the
 # paper's (two steps: the collider's share; the 1.5 s run's flow, the whole run's deposit)
@@ -53,7 +54,7 @@ CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture",
                "paper_fast_mixture")
 SOLVER_SHARE_RUNS = ("test_dry", "test_mixture")
 SEGMENTS = 20             # report intervals a record keeps for the fit
-# checked on the others: quick whole, and at the paper's scale the whole 7.5 s `design` run
+# checked on the others: quick whole, and at the paper's scale the whole 7.5 s `design` and `paper` runs
 RUNS_BY_THREADS = {1: list(RUNS), 2: list(RUNS)}
 
 
