@@ -27,7 +27,9 @@ class Barrier:
 
     ``net_params`` are the builder's keyword arguments as (name, value) pairs. Components:
     single wire (Table 3: 2e8, 1e8 Pa), double twist and cable default to 2x and 4x the
-    single wire. ``breakage_max_interval_steps`` bounds each bond's check interval.
+    single wire. ``breakage_max_interval_steps`` bounds each bond's check interval,
+    ``breakage_sweep_interval_steps`` how long a break YADE made itself goes unseen
+    (``sim.engines.breakage``).
     ``settle_unbalanced_ratio`` > 0: before the run the net alone settles under gravity to that
     unbalanced-force ratio (``sim.build.settle_barrier``, at most ``settle_max_steps``
     relaxation steps) and the run starts at t = 0 from the net at rest; 0: the net starts
@@ -42,6 +44,7 @@ class Barrier:
     bond_law: str = "parallel_bond"
     node: NodeMaterial = NodeMaterial()
     breakage_max_interval_steps: int = 100
+    breakage_sweep_interval_steps: int = 100
     breakage_margin: float = 0.5
     wire_strain_stress: tuple = ()
     wire_diameter_m: float = 0.0
@@ -58,6 +61,7 @@ class Barrier:
             object.__setattr__(self, "cable", self.single_wire.scaled(4.0))
         check_choice("bond_law", self.bond_law, BOND_LAWS)
         check_int("breakage_max_interval_steps", self.breakage_max_interval_steps, lo=1)
+        check_int("breakage_sweep_interval_steps", self.breakage_sweep_interval_steps, lo=1)
         check_range("breakage_margin", self.breakage_margin, 0.0, 1.0, lo_open=True)
         check_range("barrier.settle_unbalanced_ratio", self.settle_unbalanced_ratio, 0.0, 1.0,
                     hi_open=True)

@@ -93,6 +93,7 @@ def _barrier(scene, built):
     if b.bond_law == "parallel_bond" and built.placed.breakable:
         built.breakage = BondBreakage(built.placed, built.bond_reader,
                                       max_interval_steps=b.breakage_max_interval_steps,
+                                      sweep_interval_steps=b.breakage_sweep_interval_steps,
                                       margin=b.breakage_margin)
 
 

@@ -77,7 +77,9 @@ DEFAULTS = dict(preset="quick", slope_deg=35.0, solid_fraction=0.4983, barrier_t
                 smoothing_length_m=Coupling.smoothing_length_m, fluid_max_co=FluidSpec.max_co,
                 fluid_max_delta_t_s=FluidSpec.max_delta_t_s,
                 fluid_step_within_tau_p=Coupling.fluid_step_within_tau_p,
-                surface_tension_N_m=0.0, grain_young_scale=1.0, breakage_interval_steps=100,
+                surface_tension_N_m=0.0, grain_young_scale=1.0,
+                breakage_interval_steps=Barrier.breakage_max_interval_steps,
+                breakage_sweep_interval_steps=Barrier.breakage_sweep_interval_steps,
                 checkpoint_interval_s=0.0, flush_interval_wall_s=30.0, resume=False,
                 initial_speed_m_s=0.0, force_coupling_interval=False,
                 settle_unbalanced_ratio=1e-4, node_inertia_scale=Barrier.node_inertia_scale,
@@ -135,6 +137,7 @@ def scene_from_params(p):
                       net_params=(("width_m", channel.width_m), ("height_m", p["barrier_height_m"]),
                                   ("x0_m", channel.barrier_x_m)),
                       breakage_max_interval_steps=p["breakage_interval_steps"],
+                      breakage_sweep_interval_steps=p["breakage_sweep_interval_steps"],
                       settle_unbalanced_ratio=p["settle_unbalanced_ratio"],
                       node_inertia_scale=p["node_inertia_scale"])
     check_choice("fluid", p["fluid"], ("dry", "mixture"))

@@ -24,14 +24,15 @@ SIGMA_C = 1e8       # Pa
 AREA, INERTIA, POLAR = section(RADIUS_M)
 
 
-def one_bond(sigma_c=math.inf, tau_c=math.inf, max_interval=20, anchor_edges=("left",)):
+def one_bond(sigma_c=math.inf, tau_c=math.inf, max_interval=20, anchor_edges=("left",), sweep_interval=100):
     from yade import O
     props = BondProperties(k_n_per_area_N_m3=K_N, sigma_c_Pa=sigma_c, tau_c_Pa=tau_c)
     scene = Scene(name="one_bond", gravity_m_s2=(0.0, 0.0, 0.0),
                   barrier=Barrier(barrier_type="chain",
                                   net_params=(("node_count", 2), ("spacing_m", LENGTH_M),
                                               ("anchor_edges", anchor_edges)),
-                                  single_wire=props, breakage_max_interval_steps=max_interval),
+                                  single_wire=props, breakage_max_interval_steps=max_interval,
+                                  breakage_sweep_interval_steps=sweep_interval),
                   run=RunControl(end_time_s=1.0))
     built = build(scene)
     a, b = (int(i) for i in built.placed.bond_body_ids[0])
@@ -265,6 +266,31 @@ def test_quiet_bonds_are_read_every_max_interval_while_the_loaded_one_is_followe
     quiet_reads_bound = 4 * (steps // max_interval + 2)
     assert built.breakage.checks > steps / max_interval + 1       # the loaded bond: followed
     assert built.breakage.bond_reads <= built.breakage.checks + quiet_reads_bound
+    # the break moved load onto its neighbours: every intact bond is read at the next step
+    reads, checks = built.breakage.bond_reads, built.breakage.checks
+    O.step()
+    assert built.breakage.checks == checks + 1 and built.breakage.bond_reads == reads + 4
+
+
+def test_a_break_yade_made_itself_is_logged_within_the_sweep_interval():
+    """A bond pulled past sigma_c A within one step: YADE erases it at once, before any rate
+    could have been seen, so its own next read is ``max_interval`` steps away; the sweep for
+    YADE's breaks logs it within ``sweep_interval`` steps."""
+    from yade import O
+    sweep = 7
+    built, inter, moving = one_bond(sigma_c=SIGMA_C, tau_c=SIGMA_C, max_interval=1000, sweep_interval=sweep)
+    O.step()
+    O.step()                        # read once at rest: its next read is max_interval away
+    moving.vel = (0, 0, 2 * SIGMA_C / K_N / built.dt_s)        # twice the limit's stretch in a step
+    O.step()                        # the node moves; the law sees it at the next step
+    moving.vel = (0, 0, 0)
+    O.step()
+    broke_at = O.iter
+    assert not inter.isReal and len(built.breakage.log.rows) == 0
+    while not built.breakage.log.rows:
+        O.step()
+        assert O.iter - broke_at <= sweep, "a break YADE made was not seen within the sweep interval"
+    assert CRITERIA[int(built.breakage.log.as_array()[0, 8])] == "tension_native"
 
 
 def test_bond_force_read_is_the_force_vector_norm_under_tension_and_shear():

@@ -10,7 +10,10 @@ less than 1. When that rate grows, every bond's next check is brought forward to
 bond whose load rises steadily, no faster than the fastest seen, is therefore checked before
 its utilisation can pass 1 by more than ``margin * (1 - u)`` of the way left, and every step
 once it is close; the bonds far from their limit are read only every ``max_interval_steps``.
-Every ``max_interval_steps`` all bonds are also looked at for the breaks YADE made itself.
+A break moves load to its neighbours within a step, faster than any rate seen: after one,
+every intact bond is read at the next step. Every ``sweep_interval_steps`` (at most
+``max_interval_steps``) all bonds are looked at for the breaks YADE made itself, which costs
+a fifth of a read.
 """
 from dataclasses import dataclass
 
@@ -37,12 +40,15 @@ class BreakLog:
 class BondBreakage:
     """The combined criterion, checked on all intact bonds at an adaptive interval."""
 
-    def __init__(self, placed, reader, max_interval_steps=20, margin=0.5, engine_label="bond_breakage"):
+    def __init__(self, placed, reader, max_interval_steps, sweep_interval_steps, margin,
+                 engine_label="bond_breakage"):
         check_int("breakage_max_interval_steps", max_interval_steps, lo=1)
+        check_int("breakage_sweep_interval_steps", sweep_interval_steps, lo=1)
         check_range("breakage_margin", margin, lo=0.0, hi=1.0, lo_open=True)
         self.placed = placed
         self.reader = reader
         self.max_interval = max_interval_steps
+        self.sweep_interval = min(sweep_interval_steps, max_interval_steps)
         self.margin = margin
         self.engine_label = engine_label
         self.log = BreakLog([])
@@ -86,7 +92,7 @@ class BondBreakage:
         due = np.flatnonzero(self.reader.intact & (self.next_check_iter <= now))
         sweep = now >= self.next_sweep_iter
         if sweep:
-            self.next_sweep_iter = now + self.max_interval
+            self.next_sweep_iter = now + self.sweep_interval
         native = self.reader.take_gone(None if sweep else due)
         if len(native):
             sig, tau = self.last_sigma_Pa[native], self.last_tau_Pa[native]
@@ -106,9 +112,9 @@ class BondBreakage:
                 O.interactions.erase(int(a), int(b))
             self.reader.intact[idx[broken]] = False
             self._record(O, idx[broken], which[broken] - 1, sigma[broken], tau[broken])
-        self._schedule(O, idx, pb.utilisation(sigma, tau, sig_c, tau_c))
+        self._schedule(O, idx, pb.utilisation(sigma, tau, sig_c, tau_c), len(native) > 0 or np.any(broken))
 
-    def _schedule(self, O, idx, u):
+    def _schedule(self, O, idx, u, after_break):
         now = O.iter
         seen = self.last_read_iter[idx] >= 0
         steps = np.maximum(now - self.last_read_iter[idx], 1)
@@ -125,6 +131,8 @@ class BondBreakage:
         read_now = self.last_read_iter[intact] == now
         self.next_check_iter[intact] = np.where(read_now, earliest,
                                                 np.minimum(self.next_check_iter[intact], earliest))
+        if after_break:
+            self.next_check_iter[intact] = now + 1
         nxt = min(int(self.next_check_iter[intact].min()) if len(intact) else now + self.max_interval,
                   self.next_sweep_iter)
         O.labeledEngine(self.engine_label).iterPeriod = max(nxt - now, 1)
