@@ -402,13 +402,17 @@ def two_ring_pairs(placed):
     return two.row.astype(np.int64), two.col.astype(np.int64)
 
 
-def node_normals(positions_m, pairs):
-    """Unit normal of the deformed net at each node: the least-variance direction of the
-    points ``pairs`` (``two_ring_pairs``) gives it (a local plane fit), oriented downstream
-    (+x)."""
-    i, j = pairs
-    n = len(positions_m)
-    d = positions_m[j] - positions_m[i]             # about the node: no cancellation
+def node_normals(positions_m, pairs, nodes=None):
+    """Unit normal of the deformed net at each of ``nodes`` (local indices, default all): the
+    least-variance direction of the points ``pairs`` (``two_ring_pairs``) gives it (a local
+    plane fit), oriented downstream (+x)."""
+    centre, j = pairs
+    i, n = centre, len(positions_m)
+    if nodes is not None:                           # sorted, as np.flatnonzero gives them
+        keep = np.isin(centre, nodes)
+        centre, j = centre[keep], j[keep]
+        i, n = np.searchsorted(nodes, centre), len(nodes)
+    d = positions_m[j] - positions_m[centre]        # about the node: no cancellation
     count = np.bincount(i, minlength=n).astype(float)
     mean = np.stack([np.bincount(i, d[:, a], n) for a in range(3)], axis=1) / count[:, None]
     cov = np.empty((n, 3, 3))
@@ -441,11 +445,12 @@ class ImpactReporter(Reporter):
             f = f + state.fluid_forces_on_nodes_N
         if self._pairs is None:
             self._pairs = two_ring_pairs(state.placed)
-        normal = node_normals(state.node_positions_m, self._pairs)
+        loaded = np.flatnonzero(np.any(f != 0, axis=1))     # an unloaded node adds nothing
+        normal = node_normals(state.node_positions_m, self._pairs, loaded)
         writer.append(self.name, "time_s", state.time_s, "s")
-        writer.append(self.name, "impact_force_N", float(np.sum(np.einsum("ni,ni->n", f, normal))), "N")
+        writer.append(self.name, "impact_force_N", float(np.sum(np.einsum("ni,ni->n", f[loaded], normal))), "N")
         writer.append(self.name, "resultant_N", f.sum(axis=0), "N")
-        writer.append(self.name, "loaded_nodes", int(np.count_nonzero(np.any(f != 0, axis=1))), "1")
+        writer.append(self.name, "loaded_nodes", len(loaded), "1")
 
 
 def installed_line_x_m(placed):

@@ -179,6 +179,22 @@ def test_node_normals_of_a_tilted_flat_net_are_the_plane_normal(barrier):
     np.testing.assert_allclose(normal, np.broadcast_to(expected, normal.shape), atol=1e-9)
 
 
+def test_node_normals_of_some_nodes_are_those_of_the_whole_net():
+    """The impact reporter fits the normals of the loaded nodes only: on a bulged net each
+    picked node's normal is the one the fit over all nodes gives it."""
+    from types import SimpleNamespace
+    from barrier_builders.barrier_types import build_barrier
+    net = build_barrier("I", width_m=0.6, height_m=0.5, x0_m=1.0)
+    pos = np.array(net.nodes)
+    pos[:, 0] += 0.4 * np.sin(np.pi * pos[:, 1] / 0.6) * np.sin(np.pi * pos[:, 2] / 0.5)
+    placed = SimpleNamespace(body_ids=np.arange(len(pos)), bond_body_ids=np.asarray(net.bonds))
+    pairs = rep.two_ring_pairs(placed)
+    some = np.flatnonzero(np.random.default_rng(1).random(len(pos)) < 0.3)
+    every = rep.node_normals(pos, pairs)
+    assert np.ptp(every[:, 1]) > 0.1                # bulged: the normals differ from node to node
+    np.testing.assert_allclose(rep.node_normals(pos, pairs, some), every[some], atol=1e-12)
+
+
 # ---------------------------------------------------------------------------------------
 # short YADE scenes: what the reporters measure
 
