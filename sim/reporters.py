@@ -167,9 +167,9 @@ class State:
         return out
 
     def _read_anchor_reaction_N(self):
-        from yade import O
-        ids = self._built.placed.anchor_body_ids
-        return np.sum([tuple(O.forces.f(int(i))) for i in ids], axis=0) if len(ids) else np.zeros(3)
+        from yade import utils
+        ids = [int(i) for i in self._built.placed.anchor_body_ids]     # summed in C++, an axis a call
+        return np.array([utils.sumForces(ids, axis) for axis in ((1, 0, 0), (0, 1, 0), (0, 0, 1))])
 
 
 class StateView:
@@ -287,15 +287,22 @@ class BondForceReporter(Reporter):
     name = "bonds"
     needs = ("bond_forces", "node_positions_m", "placed", "bond_stresses_Pa")
 
+    def __init__(self, interval_s):
+        super().__init__(interval_s)
+        self._installed = None      # every bond's ends, orientation and midpoint, found once
+
     def report(self, state, writer):
         placed = state.placed
+        if self._installed is None:
+            ends = np.searchsorted(placed.body_ids, placed.bond_body_ids)
+            self._installed = (ends, installed_bond_orientation(placed.net.nodes, ends),
+                               placed.net.bond_midpoints_m())
+        all_ends, all_orientation, midpoints = self._installed
         idx, f_n, magnitude = state.bond_forces
-        ends = np.searchsorted(placed.body_ids, placed.bond_body_ids[idx])
-        orientation = installed_bond_orientation(placed.net.nodes, ends)
         g = self.name
         writer.append(g, "time_s", state.time_s, "s")
         writer.append(g, "total_tensile_force_N",
-                      total_tensile_force_N(state.node_positions_m, ends, f_n, orientation), "N")
+                      total_tensile_force_N(state.node_positions_m, all_ends[idx], f_n, all_orientation[idx]), "N")
         writer.append(g, "total_force_N", np.sqrt(np.sum(magnitude**2)), "N")
         comp = placed.component[idx]
         for c, cname in enumerate(COMPONENTS):
@@ -312,7 +319,7 @@ class BondForceReporter(Reporter):
         writer.append(g, "max_bond_force_N", magnitude[k] if k >= 0 else 0.0, "N")
         writer.append(g, "max_bond_component", comp[k] if k >= 0 else -1,
                       "index into attrs['components']")
-        mid = placed.net.bond_midpoints_m()[idx[k]] if k >= 0 else np.full(3, np.nan)
+        mid = midpoints[idx[k]] if k >= 0 else np.full(3, np.nan)
         writer.append(g, "max_bond_position_m", mid, "m")
         writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
         stresses = state.bond_stresses_Pa
