@@ -43,7 +43,7 @@ class Barrier:
     cable: BondProperties = None
     bond_law: str = "parallel_bond"
     node: NodeMaterial = NodeMaterial()
-    breakage_max_interval_steps: int = 100
+    breakage_max_interval_steps: int = 1000
     breakage_sweep_interval_steps: int = 100
     breakage_margin: float = 0.5
     wire_strain_stress: tuple = ()
