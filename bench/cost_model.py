@@ -26,13 +26,14 @@ import argparse
 import json
 import os
 import pathlib
-import platform
 import subprocess
 import sys
 import tempfile
 import time
 
 import numpy as np
+
+from bench.host import cpu_model, stolen_cpu_s
 
 HERE = pathlib.Path(__file__).parent
 RESULTS = HERE / "cost_model_results.json"
@@ -262,21 +263,8 @@ def check(records, rates):
     return out
 
 
-def _cpu_model():
-    for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor() or "unknown cpu"
-
-
-def _stolen_s():
-    """CPU time the hypervisor gave to other guests, summed over this machine's CPUs (/proc/stat)."""
-    fields = pathlib.Path("/proc/stat").read_text().split("\n", 1)[0].split()
-    return int(fields[8]) / os.sysconf("SC_CLK_TCK")
-
-
 def _measure(name, threads, out_dir):
-    t0, stolen0 = time.time(), _stolen_s()
+    t0, stolen0 = time.time(), stolen_cpu_s()
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     proc = subprocess.run([sys.executable, "-c", f"from bench.cost_model import run_one; run_one({name!r}, {out_dir!r})"],
                           cwd=HERE.parent, env=env, capture_output=True, text=True)
@@ -285,7 +273,7 @@ def _measure(name, threads, out_dir):
         sys.exit(f"{name}: failed\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
     rec = json.loads(line[0][len("COST_RECORD "):])
     rec["process_wall_s"] = time.time() - t0
-    rec["stolen_cpu_s"] = _stolen_s() - stolen0     # other guests' share of this host during the run
+    rec["stolen_cpu_s"] = stolen_cpu_s() - stolen0     # other guests' share of this host during the run
     return rec
 
 
@@ -300,7 +288,7 @@ def main():
     os.makedirs(a.out_dir, exist_ok=True)
     overhead = json.loads((HERE / "dem_overhead_results.json").read_text())
     old = json.loads(RATES_PATH.read_text()) if RATES_PATH.exists() else {"threads": {}}
-    rates_file = {"machine": f"{_cpu_model()}, {os.cpu_count()} cpus",
+    rates_file = {"machine": f"{cpu_model()}, {os.cpu_count()} cpus",
                   "date": old.get("date", time.strftime("%Y-%m-%d")) if a.fit else time.strftime("%Y-%m-%d"),
                   "bare_M_particle_steps_s": float(np.median(overhead["threads_1"]["bare_particle_steps_per_s"])) / 1e6,
                   "threads": {}}

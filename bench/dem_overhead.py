@@ -20,6 +20,8 @@ import sys
 import tempfile
 import time
 
+from bench.host import stolen_cpu_s
+
 STEPS = 20000
 WARMUP_STEPS = 500
 PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog", "velocity_mark")
@@ -69,14 +71,18 @@ def measure(out_dir, variant, timing=False, steps=STEPS):
 
 def _run(out_dir, threads, variant, timing=False, steps=STEPS):
     code = f"from bench.dem_overhead import measure; measure({out_dir!r}, {variant!r}, {timing!r}, {steps!r})"
+    stolen0 = stolen_cpu_s()
     proc = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
                           env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    out["stolen_cpu_s"] = stolen_cpu_s() - stolen0      # other guests' share of the host meanwhile
+    return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=5, help="runs of each variant per thread count")
+    ap.add_argument("--threads", type=int, nargs="*", default=[1, 2], help="OpenMP thread counts")
     a = ap.parse_args(argv)
     out_dir = tempfile.mkdtemp(prefix="dem_overhead_")
     subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({out_dir!r})"],
@@ -84,7 +90,11 @@ def main(argv=None):
     results = {"steps": STEPS, "repeats": a.repeats, "project_engines": list(PROJECT_ENGINES),
                "scene": "quick, 35 deg, phi 0.4983, Barrier I, dry, from t = 1 s",
                "date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count()}
-    for threads in (1, 2):
+    path = pathlib.Path(__file__).with_name("dem_overhead_results.json")
+    if path.exists() and set(a.threads) != {1, 2}:      # the other counts' figures are kept
+        old = json.loads(path.read_text())
+        results.update({k: v for k, v in old.items() if k.startswith("threads_")})
+    for threads in a.threads:
         runs = []
         for _ in range(a.repeats):
             runs.append((_run(out_dir, threads, "project"), _run(out_dir, threads, "bare")))
@@ -94,11 +104,12 @@ def main(argv=None):
             "overhead_ratio_min": ratios[0], "overhead_ratio_max": ratios[-1],
             "project_particle_steps_per_s": [p["particle_steps_per_s"] for p, _ in runs],
             "bare_particle_steps_per_s": [b["particle_steps_per_s"] for _, b in runs],
+            "date": results["date"], "repeats": a.repeats,
+            "stolen_cpu_s": [[p["stolen_cpu_s"], b["stolen_cpu_s"]] for p, b in runs],
             "engine_share": _run(out_dir, threads, "project", timing=True)["engine_share"]}
         print(f"[dem_overhead] {threads} thread(s): project/bare median "
               f"{results[f'threads_{threads}']['overhead_ratio_median']:.3f} "
               f"(range {ratios[0]:.3f}-{ratios[-1]:.3f})", flush=True)
-    path = pathlib.Path(__file__).with_name("dem_overhead_results.json")
     path.write_text(json.dumps(results, indent=2))
     print(json.dumps(results, indent=2))
 

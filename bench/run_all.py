@@ -39,17 +39,17 @@ import tempfile
 import time
 
 from bench.cost_model import RUNS as COST_RUNS
+from bench.host import cpu_model
 
 BENCH = pathlib.Path(__file__).parent
 REPO = BENCH.parent
 
 
 def machine():
-    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")), "?")
     mem_kib = next(int(line.split()[1]) for line in open("/proc/meminfo") if line.startswith("MemTotal"))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True).stdout.strip()
     return {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-            "cpu": cpu, "cores": os.cpu_count(), "memory_GiB": round(mem_kib / 2**20, 1),
+            "cpu": cpu_model(), "cores": os.cpu_count(), "memory_GiB": round(mem_kib / 2**20, 1),
             "os": platform.platform(), "python": platform.python_version(), "commit": commit}
 
 

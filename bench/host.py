@@ -1,0 +1,17 @@
+"""What a benchmark records about the host it ran on."""
+import os
+import pathlib
+import platform
+
+
+def cpu_model():
+    for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return platform.processor() or "unknown cpu"
+
+
+def stolen_cpu_s():
+    """CPU time the hypervisor gave to other guests, summed over this machine's CPUs (/proc/stat)."""
+    fields = pathlib.Path("/proc/stat").read_text().split("\n", 1)[0].split()
+    return int(fields[8]) / os.sysconf("SC_CLK_TCK")
