@@ -163,6 +163,27 @@ def study_rows(study_dir, table=None):
     return rows
 
 
+def _flat(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}/{k}" if prefix else k
+        out.update(_flat(v, key) if isinstance(v, dict) else {key: v})
+    return out
+
+
+ABSENT = "(absent)"     # a field the run's version of the scene did not have
+
+
+def scene_changes(run_scene, params, module):
+    """{field: (the run's value, the value now)} where the scene the run recorded (``load_run``'s
+    ``scene``) differs from what ``module.scene_from_params(params)`` builds with this checkout,
+    the output path aside: what was changed in the code or its defaults since the run."""
+    then = _flat(run_scene)
+    now = _flat(json.loads(module.scene_from_params(params).to_json()))
+    return {k: (then.get(k, ABSENT), now.get(k, ABSENT)) for k in sorted(set(then) | set(now))
+            if k != "outputs/h5_path" and then.get(k, ABSENT) != now.get(k, ABSENT)}
+
+
 def failure_reason(log_path):
     """The last error line of a run's log (``yade-batch --log @.log``), or why there is none."""
     if not os.path.isfile(log_path):

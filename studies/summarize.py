@@ -62,6 +62,7 @@ def load_done(study_dir, table, search):
     (line, description, stem) of the others (absent, running or cut short)."""
     _, info = R.study_info(study_dir)
     rows = R.study_rows(study_dir, table)
+    module = R.scene_module(study_dir)
     done, missing = [], []
     for line, desc, p, stem in rows:
         # the first complete copy: a results folder's file of a row started again (or cut
@@ -72,7 +73,8 @@ def load_done(study_dir, table, search):
             continue
         run = R.load_run(path)
         m = R.metrics(run) if info["kind"] != "cables" else R.cable_metrics(run)
-        done.append(dict(line=line, desc=desc, p=p, stem=stem, path=path, run=run, m=m))
+        done.append(dict(line=line, desc=desc, p=p, stem=stem, path=path, run=run, m=m,
+                         changes=R.scene_changes(run["scene"], p, module) if run.get("scene") else {}))
     implied = [r for r in (implied_by_intact(row, done) for row in rows if row[0] in {m[0] for m in missing}) if r]
     lines = {r["line"] for r in implied}
     return rows, sorted(done + implied, key=lambda r: r["line"]), [m for m in missing if m[0] not in lines]
@@ -80,9 +82,9 @@ def load_done(study_dir, table, search):
 
 # what may differ between a row and the intact run that stands for it
 STRENGTH_KEYS = ("bond_strength_Pa", "tag", "description")
-# the largest utilisation a row may have through an intact run's stresses: two reruns of one
-# scene drift apart (design.table's intact 16 and 19 MPa rows: peak force 2.6 %, total tensile
-# force 0.6 % apart), so a row that would come close to breaking is run
+# the largest utilisation a row may have through an intact run's stresses: a margin for what a
+# rerun could change (on 2 OpenMP threads YADE's force sums are not bit-identical); a row that
+# would come close to breaking is run
 IMPLIED_MAX_UTILISATION = 0.9
 
 
@@ -143,6 +145,33 @@ def ran_text(done, rows):
     return text
 
 
+def _shown(value):
+    return value if value == R.ABSENT else repr(value)
+
+
+def scene_changes_md(done):
+    """Each scene field in which runs differ from what the table builds now: the value then,
+    in which runs, and now (a field the run's version did not have is ``(absent)``)."""
+    by_field = {}
+    for r in done:
+        if "implied_by" in r:
+            continue
+        for k, (then, now) in r.get("changes", {}).items():
+            by_field.setdefault(k, {"now": now, "then": {}})["then"].setdefault(_shown(then), []).append(r["line"])
+    if not by_field:
+        return []
+    ran = sum(1 for r in done if "implied_by" not in r)
+    out = ["", "### What changed in the scene since the runs", "",
+           "The scene each run recorded against the one the table builds now (code and defaults of this "
+           "checkout): the numbers above are the runs'.", "",
+           "| field | in the runs (their lines) | now |", "|---|---|---|"]
+    for k, f in by_field.items():
+        then = "; ".join(f"{v} ({'all' if len(lines) == ran else ', '.join(map(str, lines))})"
+                         for v, lines in f["then"].items())
+        out.append(f"| `{k}` | {then} | {_shown(f['now'])} |")
+    return out
+
+
 def render(name, study_dir, table, search, rows, done, missing, claims, written, out_dir, info):
     rel = lambda p: os.path.relpath(p, R.REPO) if p.startswith(R.REPO) else p  # noqa: E731
     out = [f"# Study `{name}`", "",
@@ -185,6 +214,7 @@ def render(name, study_dir, table, search, rows, done, missing, claims, written,
             for r in done:
                 out.append(f"| {r['desc']} | " + " | ".join(fmt(r["m"].get(k, np.nan)) for k in extra)
                            + f" | {fmt(r['m']['max_bond_force_N'])} | {r['m']['max_bond_component']} |")
+    out += scene_changes_md(done)
     out += ["", "## Trends the paper reports (SPEC), with this project's numbers", ""]
     out += [c.md() for c in claims] or ["- no run of this study has results yet: nothing to evaluate"]
     if missing:

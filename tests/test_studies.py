@@ -471,3 +471,23 @@ def test_published_run_times_take_the_kept_copy_past_a_restarted_one(tmp_path, m
                 f.attrs["wall_time_s"], f.attrs["cpu_time_s"] = 100.0, 90.0
     monkeypatch.setattr(R, "kept_folder", lambda study, table: str(kept))
     assert publish.run_times(study, str(results), table) == (1, 100.0, 90.0)
+
+
+def test_scene_changes_name_what_the_code_builds_differently_now():
+    """A run's recorded scene against the one its row builds now: equal but for the output
+    path gives nothing; a changed value and a field the run's version lacked are named."""
+    import json
+    study = os.path.join(STUDIES_DIR, "group1_slope")
+    _, _, p, _ = R.study_rows(study, os.path.join(study, "smoke.table"))[0]
+    mod = R.scene_module(study)
+    recorded = json.loads(mod.scene_from_params(p).to_json())
+    recorded["outputs"]["h5_path"] = "/elsewhere/run.h5"
+    assert R.scene_changes(recorded, p, mod) == {}
+    now_interval = recorded["barrier"]["breakage_max_interval_steps"]
+    recorded["barrier"]["breakage_max_interval_steps"] = now_interval + 7
+    del recorded["run"]["dt_safety"]
+    recorded["barrier"]["retired_field"] = 3
+    assert R.scene_changes(recorded, p, mod) == {
+        "barrier/breakage_max_interval_steps": (now_interval + 7, now_interval),
+        "barrier/retired_field": (3, R.ABSENT),
+        "run/dt_safety": (R.ABSENT, p["dt_safety"])}
