@@ -48,13 +48,11 @@ class BondReader:
         idx = np.flatnonzero(self.intact) if idx is None else idx[self.intact[idx]]
         ks = idx.tolist()
         real = self._each(self.interactions, "isReal", ks)
-        if self.placed.law != "wire":
-            real &= ~self._each(self._phys, "cohesionBroken", ks)
-        gone = idx[~real].tolist()
-        for k in gone:
-            if self.interactions[k].isReal:
-                a, b = self.placed.bond_body_ids[k]
-                O.interactions.erase(int(a), int(b))
+        whole = real & ~self._each(self._phys, "cohesionBroken", ks) if self.placed.law != "wire" else real
+        for k in idx[real & ~whole].tolist():       # cohesion broken, still a contact: erased
+            a, b = self.placed.bond_body_ids[k]
+            O.interactions.erase(int(a), int(b))
+        gone = idx[~whole].tolist()
         self.intact[gone] = False
         self.gone.extend(int(k) for k in gone)
 
@@ -77,8 +75,8 @@ class BondReader:
         return (idx, self._normal_forces(ks), f_s, self._norms("moment_twist", ks),
                 self._norms("moment_bending", ks))
 
-    # one pass of C-level calls per quantity (attrgetter, the Vector3's own norm), about 40 %
-    # less time than a Python loop building a row per bond
+    # one pass of C-level calls per quantity (attrgetter, the Vector3's own norm) instead of a
+    # Python loop building a row per bond
     @staticmethod
     def _each(objects, name, ks):
         """Boolean attribute ``name`` of objects[k] for k in ks."""

@@ -12,8 +12,8 @@ its utilisation can pass 1 by more than ``margin * (1 - u)`` of the way left, an
 once it is close; the bonds far from their limit are read only every ``max_interval_steps``.
 A break moves load to its neighbours within a step, faster than any rate seen: after one,
 every intact bond is read at the next step. Every ``sweep_interval_steps`` (at most
-``max_interval_steps``) all bonds are looked at for the breaks YADE made itself, which costs
-a fifth of a read.
+``max_interval_steps``) all bonds are looked at for the breaks YADE made itself (two flags
+a bond, where a read takes four quantities).
 """
 from dataclasses import dataclass
 
