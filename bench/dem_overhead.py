@@ -6,7 +6,7 @@ The `quick` 35 deg dry impact is run once to t = 1 s (grains on the net) and che
 Then, with 1 and with 2 OpenMP threads, fresh processes resume that state and run STEPS
 steps, alternating project (the scene's engines as built: reporters, breakage check, grain
 removal, watchdog) and bare (those engines dead: YADE's collider, contact laws and
-integrator alone), ``--repeats`` times each. Each (project, bare) pair gives a wall-time
+integrator alone), ``--repeats`` times each, every other pair in the reverse order. Each (project, bare) pair gives a wall-time
 ratio; the median and the range of the ratios are reported, with the particle-steps per
 second (grains and barrier nodes) of each run. One more project run with YADE's
 ``O.timingEnabled`` gives the share of each engine."""
@@ -96,8 +96,10 @@ def main(argv=None):
         results.update({k: v for k, v in old.items() if k.startswith("threads_")})
     for threads in a.threads:
         runs = []
-        for _ in range(a.repeats):
-            runs.append((_run(out_dir, threads, "project"), _run(out_dir, threads, "bare")))
+        for i in range(a.repeats):     # the order alternates so that a steady drift of the host cancels
+            order = ("project", "bare") if i % 2 == 0 else ("bare", "project")
+            pair = {v: _run(out_dir, threads, v) for v in order}
+            runs.append((pair["project"], pair["bare"]))
         ratios = sorted(p["wall_s"] / b["wall_s"] for p, b in runs)
         results[f"threads_{threads}"] = {
             "overhead_ratio_median": statistics.median(ratios),
