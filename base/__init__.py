@@ -6,4 +6,5 @@
     constants    physical constants and shared formulas
     geometry, materials, debris, fluid, scene
                  the frozen descriptions a scene is made of, each default written once
+    host         what a benchmark or a reference records about the machine (CPU, stolen time)
 """

@@ -33,7 +33,7 @@ import time
 
 import numpy as np
 
-from bench.host import cpu_model, stolen_cpu_s
+from base.host import cpu_model, stolen_cpu_s
 
 HERE = pathlib.Path(__file__).parent
 RESULTS = HERE / "cost_model_results.json"

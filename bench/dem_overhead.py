@@ -20,7 +20,7 @@ import sys
 import tempfile
 import time
 
-from bench.host import stolen_cpu_s
+from base.host import stolen_cpu_s
 
 STEPS = 20000
 WARMUP_STEPS = 500

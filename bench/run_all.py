@@ -39,7 +39,7 @@ import tempfile
 import time
 
 from bench.cost_model import RUNS as COST_RUNS
-from bench.host import cpu_model
+from base.host import cpu_model
 
 BENCH = pathlib.Path(__file__).parent
 REPO = BENCH.parent

@@ -20,6 +20,8 @@ import shutil
 
 import h5py
 
+from base.host import cpu_model
+
 from . import runs as R
 from .runs import folder_for
 from .pending import complete
@@ -44,8 +46,7 @@ def run_times(study, results, table):
 
 
 def machine():
-    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")), "?")
-    return f"{platform.platform()}, {os.cpu_count()} cores ({cpu}), Python {platform.python_version()}"
+    return f"{platform.platform()}, {os.cpu_count()} cores ({cpu_model()}), Python {platform.python_version()}"
 
 
 def publish(name, study_wall_s=None, table_name="params.table", jobs=1):

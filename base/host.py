@@ -1,10 +1,11 @@
-"""What a benchmark records about the host it ran on."""
+"""What a benchmark or a study's reference records about the host it ran on."""
 import os
 import pathlib
 import platform
 
 
 def cpu_model():
+    """The CPU's model name (/proc/cpuinfo)."""
     for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
         if line.startswith("model name"):
             return line.split(":", 1)[1].strip()
