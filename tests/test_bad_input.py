@@ -135,6 +135,24 @@ def test_watchdog_stops_a_blowing_up_run_with_a_diagnosis(tmp_path):
         assert "series/energy/kinetic_energy_J" in f
 
 
+def test_watchdog_names_a_grain_through_the_bed_and_a_body_with_a_non_finite_position(tmp_path):
+    """The watchdog's position checks on the `test` debris scene: a grain put 0.1 m below the
+    bed is named with the bed; a grain whose position is NaN is named as non-finite."""
+    pytest.importorskip("yade")
+    from yade import O
+    from sim.build import build
+    built = build(debris_impact.scene_from_params(impact_params(out_dir=str(tmp_path))))
+    grain = int(built.debris.ids[7])
+    x, _, z = O.bodies[grain].state.pos
+    O.bodies[grain].state.pos = (x, -0.1, z)
+    built.watchdog()
+    assert f"grain {grain} escaped through the bed wall" in str(built.watchdog.error)
+    built.watchdog.error = None
+    O.bodies[grain].state.pos = (math.nan, 0.5, z)
+    built.watchdog()
+    assert f"body {grain} has a non-finite position" in str(built.watchdog.error)
+
+
 def test_unwritable_output_folder_is_refused_before_the_run(tmp_path):
     pytest.importorskip("yade")
     from sim.build import build

@@ -56,14 +56,17 @@ class Watchdog:
         if ke > self.energy_bound_J:
             return self._fail(f"kinetic energy {ke:.4g} J above the bound {self.energy_bound_J:.4g} J "
                               "(10 x the energy the scene can supply): the run is blowing up")
-        xyz = np.column_stack([np.asarray(utils.coordsAndDisplacements(a)[0]) for a in range(3)])
+        acc = self.built.debris
+        if acc is not None:         # one bulk read for both checks
+            xyz = acc.table.all_positions()
+        else:
+            xyz = np.column_stack([np.asarray(utils.coordsAndDisplacements(a)[0]) for a in range(3)])
         if not np.all(np.isfinite(xyz)):
-            ids = [b.id for b in O.bodies if b is not None]
+            ids = [b.id for b in O.bodies if b is not None]     # the rows' order
             bad = ids[int(np.flatnonzero(~np.all(np.isfinite(xyz), axis=1))[0])]
             return self._fail(f"body {bad} has a non-finite position")
-        acc = self.built.debris
         if acc is not None and self.built.scene.walls is not None:
-            idx, pos = acc.positions()
+            idx, pos = acc.positions(xyz)
             r = self.built.debris_radii_m[idx]
             faces = self.built.scene.walls.faces
             width, length = self.built.scene.channel.width_m, self.built.scene.channel.length_m
