@@ -12,7 +12,8 @@ about 18,000 contacts at the paper's scale) and checkpointed at each. Then fresh
 resume each state, with 1 and with 2 OpenMP threads, and run ``--window-steps`` steps with
 YADE's ``O.timingEnabled``: once as built (``project``: every engine, the fluid and the
 exchange) and once with the project's engines and the fluid coupling dead (``bare``: YADE's
-collider, contact laws and integrator on the same bodies, the fluid's last forces held).
+collider, contact laws and integrator on the same bodies, the fluid's last forces held; the
+per-step drag response's engines dead too).
 Per run: wall time, particle-steps per second (grains and nodes), each engine's time, and the
 coupling's split of its engine time into gathering the bodies, the exchange (porosity, drag,
 forces) and waiting for the solver. With ``--repeats R`` the four windows of a phase are run R
@@ -87,7 +88,7 @@ def measure(preset, out_dir, phase, variant, steps, verlet_dist=None, interval_s
     shutil.copytree(f"{out_dir}_{phase}", out_dir)
     built = resume(_scene(preset, out_dir))
     if variant == "bare":
-        for label in PROJECT_ENGINES:
+        for label in PROJECT_ENGINES + drag_response_labels(built):
             O.labeledEngine(label).dead = True
     collider = O.labeledEngine("collider")
     if verlet_dist is not None:
@@ -118,6 +119,13 @@ def measure(preset, out_dir, phase, variant, steps, verlet_dist=None, interval_s
     built.coupling.client.kill()
     built.writer.close()
     print(json.dumps(out))
+
+
+def drag_response_labels(built):
+    """The per-step drag response's engines (``sim.engines.drag_response``): the coupling's,
+    dead in the bare run with the exchange."""
+    from sim.engines.drag_response import LABEL
+    return () if built.drag_response is None else tuple(LABEL.format(k) for k in range(built.drag_response.count))
 
 
 def _in_process(threads, call):
@@ -155,10 +163,17 @@ def markdown(results):
     lines = [head, "|---" * (len(cols) + 1) + "|"]
     runs = [results["phases"][ph][f"project_threads_{th}"] for ph, th in cols]
     bare = [results["phases"][ph][f"bare_threads_{th}"] for ph, th in cols]
-    parts = [k for k in runs[0]["engines_s"] if any(r["engines_s"][k] > 0 for r in runs)]
+    def grouped(engines_s):        # the drag response's levels as one row
+        out = {}
+        for label, t in engines_s.items():
+            key = "drag_response_*" if label.startswith("drag_response_") else label
+            out[key] = out.get(key, 0.0) + t
+        return out
+    shares = [grouped(r["engines_s"]) for r in runs]
+    parts = [k for k in shares[0] if any(sh.get(k, 0.0) > 0 for sh in shares)]
     for part in parts:
-        lines.append(f"| `{part}` | " + " | ".join(f"{100 * r['engines_s'][part] / r['wall_s']:.1f} %"
-                                                   for r in runs) + " |")
+        lines.append(f"| `{part}` | " + " | ".join(f"{100 * sh.get(part, 0.0) / r['wall_s']:.1f} %"
+                                                   for sh, r in zip(shares, runs)) + " |")
     for key in ("gather_s", "exchange_s", "fluid_wait_s", "fluid_solver_s"):
         lines.append(f"| coupling: {key[:-2].replace('_', ' ')} | "
                      + " | ".join(f"{100 * r['coupling_s'][key] / r['wall_s']:.1f} %" for r in runs) + " |")
