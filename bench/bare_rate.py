@@ -25,19 +25,31 @@ from bench.dem_overhead import STEPS, _run
 LOG = pathlib.Path(__file__).with_name("bare_rate_log.json")
 
 
+def prepared_state(state=None):
+    """A checkpoint directory of bench.dem_overhead.prepare: ``state`` (prepared there when it
+    holds none) or a new temporary one."""
+    state = state or tempfile.mkdtemp(prefix="bare_rate_")
+    os.makedirs(state, exist_ok=True)
+    if not any(name.endswith(".checkpoint.pkl") for name in os.listdir(state)):
+        subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({state!r})"],
+                       check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    return state
+
+
+def bare_rates(state, repeats):
+    """Bare YADE's particle-steps per second on 1 thread from ``state``, one per fresh process."""
+    return [_run(state, 1, "bare")["particle_steps_per_s"] for _ in range(repeats)]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--state", help="checkpoint directory of bench.dem_overhead.prepare (reused)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--label", default="", help="what the entry is measured beside")
     a = ap.parse_args(argv)
-    state = a.state or tempfile.mkdtemp(prefix="bare_rate_")
-    os.makedirs(state, exist_ok=True)
-    if not any(name.endswith(".checkpoint.pkl") for name in os.listdir(state)):
-        subprocess.run([sys.executable, "-c", f"from bench.dem_overhead import prepare; prepare({state!r})"],
-                       check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    state = prepared_state(a.state)
     start = datetime.datetime.now(datetime.timezone.utc)
-    rates = [_run(state, 1, "bare")["particle_steps_per_s"] for _ in range(a.repeats)]
+    rates = bare_rates(state, a.repeats)
     entry = {"start": start.isoformat(timespec="seconds"),
              "end": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
              "label": a.label, "steps": STEPS, "threads": 1,

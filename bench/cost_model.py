@@ -21,7 +21,10 @@ exchanges, cells, fluid steps per exchange) and compares with its measured stepp
 whole and by part; the whole runs' checks go to the rates as ``whole_runs``, which describe()
 quotes beside its estimate of the same preset and fluid. Runs already in the results file are
 not rerun unless named with --only; a record without report intervals (an older one) is
-checked, not fitted."""
+checked, not fitted. This host's speed drifts by up to 2x within hours, so every run is
+bracketed by bare YADE's rate (``bench.bare_rate``) just before and after it; the check then
+also scales the prediction by the calibration runs' bare rate over the run's (``host_factor``,
+``host_scaled_error``), for records that have the bracket."""
 import argparse
 import json
 import os
@@ -34,6 +37,7 @@ import time
 import numpy as np
 
 from base.host import cpu_model, stolen_cpu_s
+from bench.bare_rate import bare_rates, prepared_state
 
 HERE = pathlib.Path(__file__).parent
 RESULTS = HERE / "cost_model_results.json"
@@ -55,6 +59,7 @@ CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture",
                "paper_fast_mixture")
 SOLVER_SHARE_RUNS = ("test_dry", "test_mixture")
 SEGMENTS = 20             # report intervals a record keeps for the fit
+BRACKET_REPEATS = 3       # bare-rate windows just before and just after each run
 # checked on the others: quick whole, and at the paper's scale the whole 7.5 s `design` and `paper` runs
 RUNS_BY_THREADS = {1: list(RUNS), 2: list(RUNS)}
 
@@ -244,11 +249,15 @@ def predict(rates, rec):
     return cost.predicted_wall_s(rates, **_scene_of(rec))
 
 
-def check(records, rates):
-    """Every run predicted from its scene, whole and by part, against what it measured."""
+def check(records, rates, bare_M=None):
+    """Every run predicted from its scene, whole and by part, against what it measured; with
+    ``bare_M`` (the calibration host's bare rate) and the run's own bracket, also the whole
+    prediction scaled by how much slower or faster the host ran bare YADE beside the run."""
     from sim import cost
     out = {}
     for rec in records:
+        beside = bare_M_beside(rec)
+        host_factor = bare_M / beside if bare_M and beside else None
         inter, real, _, per_step = cost.predicted_step(rates, **_scene_of(rec))
         dem = rec["reported_steps"] * per_step
         pred = predict(rates, rec)
@@ -259,11 +268,16 @@ def check(records, rates):
                                                          if "mean_real_interactions" in rec else None),
                                 exchange_error=(cost.exchange_s(rates, rec["grains"]) * rec["exchanges"] / rec["coupling_s"] - 1
                                                 if rec["exchanges"] else None),
+                                host_factor=host_factor,
+                                host_scaled_error=pred * host_factor / rec["wall_s"] - 1 if host_factor else None,
                                 calibration=rec["name"] in CALIBRATION)
     return out
 
 
-def _measure(name, threads, out_dir):
+def _measure(name, threads, out_dir, bare_state):
+    """One run of RUNS[name] in a fresh process, with bare YADE's rate on this host measured
+    just before and just after it (``bench.bare_rate``, BRACKET_REPEATS each)."""
+    bare_before = bare_rates(bare_state, BRACKET_REPEATS)
     t0, stolen0 = time.time(), stolen_cpu_s()
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     proc = subprocess.run([sys.executable, "-c", f"from bench.cost_model import run_one; run_one({name!r}, {out_dir!r})"],
@@ -274,7 +288,23 @@ def _measure(name, threads, out_dir):
     rec = json.loads(line[0][len("COST_RECORD "):])
     rec["process_wall_s"] = time.time() - t0
     rec["stolen_cpu_s"] = stolen_cpu_s() - stolen0     # other guests' share of this host during the run
+    rec["bare_M_before"] = [r / 1e6 for r in bare_before]
+    rec["bare_M_after"] = [r / 1e6 for r in bare_rates(bare_state, BRACKET_REPEATS)]
     return rec
+
+
+def bare_M_beside(rec):
+    """The median of bare YADE's rates measured just before and after a record's run [M
+    particle-steps/s], or None for a record made before the runs were bracketed."""
+    rates = rec.get("bare_M_before", []) + rec.get("bare_M_after", [])
+    return float(np.median(rates)) if rates else None
+
+
+def calibration_bare_M(records, fallback):
+    """The host's bare rate the rates were fitted at: the median over the calibration runs'
+    brackets when every one has them, else ``fallback`` (the rate recorded when they ran)."""
+    beside = [bare_M_beside(r) for r in records if r["name"] in CALIBRATION]
+    return float(np.median(beside)) if beside and None not in beside else fallback
 
 
 def main():
@@ -286,19 +316,24 @@ def main():
     a = ap.parse_args()
     done = json.loads(RESULTS.read_text()) if RESULTS.exists() else {"threads": {}}
     os.makedirs(a.out_dir, exist_ok=True)
-    overhead = json.loads((HERE / "dem_overhead_results.json").read_text())
     old = json.loads(RATES_PATH.read_text()) if RATES_PATH.exists() else {"threads": {}}
+    if "bare_M_particle_steps_s" in old:       # the rate the calibration runs met, kept
+        bare_fallback = old["bare_M_particle_steps_s"]
+    else:
+        overhead = json.loads((HERE / "dem_overhead_results.json").read_text())
+        bare_fallback = float(np.median(overhead["threads_1"]["bare_particle_steps_per_s"])) / 1e6
     rates_file = {"machine": f"{cpu_model()}, {os.cpu_count()} cpus",
                   "date": old.get("date", time.strftime("%Y-%m-%d")) if a.fit else time.strftime("%Y-%m-%d"),
-                  "bare_M_particle_steps_s": float(np.median(overhead["threads_1"]["bare_particle_steps_per_s"])) / 1e6,
-                  "threads": {}}
+                  "bare_M_particle_steps_s": bare_fallback, "threads": {}}
+    bare_state = None
     for threads in a.threads:
         mine = done["threads"].setdefault(str(threads), {"runs": {}})
         names = RUNS_BY_THREADS[threads]
         todo = [] if a.fit else [n for n in (a.only if a.only else [n for n in names if n not in mine["runs"]])
                                  if n in names]
         for name in todo:
-            mine["runs"][name] = _measure(name, threads, a.out_dir)
+            bare_state = bare_state or prepared_state()
+            mine["runs"][name] = _measure(name, threads, a.out_dir, bare_state)
             RESULTS.write_text(json.dumps(done, indent=2))
             rec = mine["runs"][name]
             print(f"{threads} thread(s) {name}: {rec['steps']} steps in {rec['wall_s']:.0f} s", flush=True)
@@ -309,7 +344,9 @@ def main():
         records = list(mine["runs"].values())
         rates = fit(records)
         date = time.strftime("%Y-%m-%d") if todo else mine.get("date", time.strftime("%Y-%m-%d"))
-        checked = check(records, rates)
+        if threads == 1:
+            rates_file["bare_M_particle_steps_s"] = calibration_bare_M(records, bare_fallback)
+        checked = check(records, rates, rates_file["bare_M_particle_steps_s"])
         # what describe() quotes beside its estimate of a case with a whole run checked here
         rates["whole_runs"] = {f"{mine['runs'][n]['preset']} {mine['runs'][n]['fluid']}":
                                {"run": n, "measured_wall_s": c["measured_wall_s"],
@@ -324,6 +361,8 @@ def main():
                 parts += f", real ones {100 * c['real_interactions_error']:+.1f} %"
             if c["exchange_error"] is not None:
                 parts += f", exchanges {100 * c['exchange_error']:+.1f} %"
+            if c["host_scaled_error"] is not None:
+                parts += f"; x {c['host_factor']:.2f} for the host's bare rate beside: {100 * c['host_scaled_error']:+.1f} %"
             print(f"{threads} thread(s) {name:22s} measured {c['measured_wall_s']:8.0f} s predicted "
                   f"{c['predicted_wall_s']:8.0f} s ({100 * c['error']:+.1f} %; {parts})"
                   f"{' (calibration)' if c['calibration'] else ''}")

@@ -122,3 +122,20 @@ def test_the_fit_recovers_the_coefficients_its_report_intervals_were_made_with()
     assert [(p["grains"], p["time_s"][-1]) for p in rates["contacts_per_grain"]] == [
         (128, 2.0), (252, 2.2), (843, 3.0), (6748, 7.5)]
     assert rates["fluid_step_s"][0][1] == pytest.approx(0.5 / 10 / 2)      # a fluid step, two an exchange
+
+
+def test_the_check_scales_a_prediction_by_the_calibration_hosts_bare_rate_over_the_runs():
+    """A dry run that took twice its prediction on a host running bare YADE at half the
+    calibration's rate (2 M beside it, 4 M at the calibration) is off by -50 % raw and 0 %
+    scaled; a record without the bracket gets no scaled error."""
+    from bench import cost_model
+    predicted = 10_000 * DRY_STEP
+    rec = dict(name="quick_dry", wall_s=2 * predicted, reported_steps=10_000, dem_wall_s=2 * predicted,
+               mean_interactions=3_400, mean_real_interactions=REAL, exchanges=0, cells=0,
+               bare_M_before=[1.9, 2.0], bare_M_after=[2.0, 2.1], **KW)
+    old = {k: v for k, v in rec.items() if not k.startswith("bare_M")}
+    got = cost_model.check([rec, dict(old, name="study_mixture")], RATES, bare_M=4.0)
+    assert got["quick_dry"]["error"] == pytest.approx(-0.5)
+    assert got["quick_dry"]["host_factor"] == pytest.approx(4.0 / 2.0)
+    assert got["quick_dry"]["host_scaled_error"] == pytest.approx(0.0, abs=1e-12)
+    assert got["study_mixture"]["host_scaled_error"] is None
