@@ -23,7 +23,7 @@ import sys
 import tempfile
 import time
 
-from bench.paper_profile import against_reference, ensure_states
+from bench.paper_profile import ensure_states, interleaved
 
 PHASES = ("flow", "impact")                # bench.paper_profile's first two states
 DEFAULT = -0.5                             # YADE's InsertionSortCollider.verletDist
@@ -55,13 +55,9 @@ def main(argv=None):
                "load_average_1min_at_start": os.getloadavg()[0],
                "repeats": a.repeats, "window_steps": a.window_steps, "phases": {}}
     for k, phase in enumerate(PHASES):
-        reps = {v: [] for v in DISTANCES}
-        for _ in range(a.repeats):               # interleaved: the host's speed drifts
-            for v in DISTANCES:
-                reps[v].append(_window(states, k, v, a.window_steps))
         rows = {}
-        for v, ws in reps.items():
-            med, ratio, (lo, hi) = against_reference(ws, reps[DEFAULT])
+        windows = interleaved(DISTANCES, lambda v: _window(states, k, v, a.window_steps), a.repeats)
+        for v, (med, ratio, (lo, hi)) in windows.items():       # against DISTANCES[0], the default
             rows[str(v)] = {**med, "over_default": ratio, "over_default_range": [lo, hi]}
             print(f"[collider_verlet] {phase} verlet {med['verlet_m'] * 1e3:.1f} mm: {med['wall_ms_step']:.2f} ms a step "
                   f"(collider {med['collider_ms_step']:.2f}, contacts {med['interactions_ms_step']:.2f}), "

@@ -5,8 +5,8 @@ OpenMP thread, as interleaved repeats.
         -> bench/contact_loop_results.json
 
 - ``order``: the dry `paper_fast` 35 deg scene built afresh with its grains appended in the
-  packing's order (a grain's neighbours are a median of about 2,000 ids away) or sorted along
-  a Z-order curve of their centres (neighbours near each other in YADE's body container); the
+  packing's order (a grain's neighbours scattered through YADE's body container) or sorted
+  along a Z-order curve of their centres (neighbours near each other in it); the
   window starts 500 steps after the build, the block settling on the bed.
 - ``rotations``: bench.paper_profile's `paper_fast` deposit state (t = 5 s, about 18,000
   contacts at rest against the net), bare, with ``Ig2_Sphere_Sphere_ScGeom6D.updateRotations``
@@ -29,7 +29,8 @@ import time
 
 import numpy as np
 
-from bench.paper_profile import PHASE_TIMES_S, against_reference, ensure_states
+from bench.dem_overhead import timed_run
+from bench.paper_profile import PHASE_TIMES_S, ensure_states, interleaved
 
 WARMUP_STEPS = 500
 VARIANTS = {"order": ("packing", "z_order"), "rotations": ("updated", "not_updated")}
@@ -49,12 +50,7 @@ def z_order(points_m, cell_m):
 
 def _timed(steps):
     from yade import O
-    O.timingEnabled = True
-    for e in O.engines:
-        e.execTime, e.execCount = 0, 0
-    t0 = time.perf_counter()
-    O.run(steps, True)
-    wall = time.perf_counter() - t0
+    wall = timed_run(steps)
     return {"wall_ms_step": 1e3 * wall / steps,
             "interactions_ms_step": 1e-6 * O.labeledEngine("interactions").execTime / steps,
             "pairs": len(O.interactions), "contacts": O.interactions.countReal()}
@@ -125,13 +121,8 @@ def main(argv=None):
     results = {"date": time.strftime("%Y-%m-%d %H:%M"), "cpus": os.cpu_count(), "omp_threads": 1,
                "repeats": a.repeats, "window_steps": a.window_steps, "changes": {}}
     for change, variants in VARIANTS.items():
-        reps = {v: [] for v in variants}
-        for _ in range(a.repeats):                  # interleaved: the host's speed drifts
-            for v in variants:
-                reps[v].append(_window(calls[change](v)))
         rows = {}
-        for v, windows in reps.items():
-            med, ratio, (lo, hi) = against_reference(windows, reps[variants[0]])
+        for v, (med, ratio, (lo, hi)) in interleaved(variants, lambda v: _window(calls[change](v)), a.repeats).items():
             rows[v] = {**med, "over_reference": ratio, "over_reference_range": [lo, hi]}
             print(f"[contact_loop] {change} {v}: {med['wall_ms_step']:.2f} ms a step (interaction loop "
                   f"{med['interactions_ms_step']:.2f}), {med['pairs']} pairs, {med['contacts']} contacts; "

@@ -23,7 +23,7 @@ import sys
 import tempfile
 import time
 
-from bench.paper_profile import against_reference, ensure_states
+from bench.paper_profile import ensure_states, interleaved
 
 PHASES = ("flow", "impact")                # bench.paper_profile's first two states
 THREADS = 2
@@ -56,13 +56,9 @@ def main(argv=None):
                "repeats": a.repeats, "window_steps": a.window_steps, "phases": {}}
     variants = [None] + a.intervals             # None: the scene's automatic interval
     for phase in a.phases:
-        reps = {v: [] for v in variants}
-        for _ in range(a.repeats):               # interleaved: the host's speed drifts
-            for v in variants:
-                reps[v].append(_window(states, PHASES.index(phase), v, a.window_steps))
         rows = {}
-        for v, ws in reps.items():
-            med, ratio, (lo, hi) = against_reference(ws, reps[None])
+        windows = interleaved(variants, lambda v: _window(states, PHASES.index(phase), v, a.window_steps), a.repeats)
+        for v, (med, ratio, (lo, hi)) in windows.items():       # against variants[0], the automatic
             name = "automatic" if v is None else str(v)
             rows[name] = {**med, "over_automatic": ratio, "over_automatic_range": [lo, hi]}
             print(f"[coupling_interval] {phase} every {med['interval_steps']} steps: {med['wall_ms_step']:.2f} ms a step, "

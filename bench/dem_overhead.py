@@ -44,6 +44,19 @@ def prepare(out_dir):
     built.writer.close()
 
 
+def timed_run(steps, timing=True):
+    """Run ``steps`` DEM steps; their wall time [s]. With ``timing``, YADE's per-engine timing
+    is on and zeroed first, so each engine's execTime covers these steps alone."""
+    from yade import O
+    if timing:
+        O.timingEnabled = True
+        for e in O.engines:
+            e.execTime, e.execCount = 0, 0
+    t0 = time.perf_counter()
+    O.run(steps, True)
+    return time.perf_counter() - t0
+
+
 def measure(out_dir, variant, timing=False, steps=STEPS):
     """One run of ``variant`` ('project' or 'bare') from the checkpoint; prints a JSON line."""
     from yade import O
@@ -54,13 +67,7 @@ def measure(out_dir, variant, timing=False, steps=STEPS):
             O.labeledEngine(label).dead = True
     bodies = len(built.debris.ids) + len(built.placed.body_ids)
     O.run(WARMUP_STEPS, True)
-    if timing:
-        O.timingEnabled = True
-        for e in O.engines:
-            e.execTime, e.execCount = 0, 0
-    t0 = time.perf_counter()
-    O.run(steps, True)
-    wall = time.perf_counter() - t0
+    wall = timed_run(steps, timing)
     out = {"variant": variant, "wall_s": wall, "bodies": bodies,
            "particle_steps_per_s": bodies * steps / wall}
     if timing:

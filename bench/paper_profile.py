@@ -31,6 +31,8 @@ import sys
 import tempfile
 import time
 
+from bench.dem_overhead import timed_run
+
 # the states' times: flowing, on the net (the debris reaches it at about 0.9 s), the deposit
 PHASE_TIMES_S = {"flow": 0.3, "impact": 1.2, "deposit": 5.0}
 PROJECT_ENGINES = ("reporters", "bond_breakage", "debris_removal", "watchdog", "fluid_coupling", "velocity_mark")
@@ -99,14 +101,9 @@ def measure(preset, out_dir, phase, variant, steps, verlet_dist=None, interval_s
     unit = built.coupling_interval_steps
     O.run(unit, True)                      # one exchange, so the solver is warm (and the bounds redone)
     wall0, exchanges0 = dict(built.coupling.wall), built.coupling.exchanges
-    O.timingEnabled = True
-    for e in O.engines:
-        e.execTime, e.execCount = 0, 0
     steps = unit * max(1, steps // unit)
     sorts0 = collider.numAction
-    t0 = time.perf_counter()
-    O.run(steps, True)
-    wall = time.perf_counter() - t0
+    wall = timed_run(steps)
     bodies = int(built.debris.alive.sum()) + len(built.placed.body_ids)
     out = {"variant": variant, "time_s": O.time, "steps": steps, "wall_s": wall, "bodies": bodies,
            "interactions": len(O.interactions), "real_interactions": O.interactions.countReal(),
@@ -143,6 +140,16 @@ def against_reference(windows, reference):
     ratios = sorted(w["wall_ms_step"] / r["wall_ms_step"] for w, r in zip(windows, reference))
     return ({**med, "wall_ms_step_all": [w["wall_ms_step"] for w in windows]},
             statistics.median(ratios), [ratios[0], ratios[-1]])
+
+
+def interleaved(variants, window, repeats):
+    """``window(v)`` for every variant, ``repeats`` rounds in turn (the host's speed drifts);
+    per variant ``against_reference`` of its windows against the first variant's."""
+    reps = {v: [] for v in variants}
+    for _ in range(repeats):
+        for v in variants:
+            reps[v].append(window(v))
+    return {v: against_reference(ws, reps[variants[0]]) for v, ws in reps.items()}
 
 
 def median_window(reps):
