@@ -45,16 +45,19 @@ def prepare(out_dir):
 
 
 def timed_run(steps, timing=True):
-    """Run ``steps`` DEM steps; their wall time [s]. With ``timing``, YADE's per-engine timing
-    is on and zeroed first, so each engine's execTime covers these steps alone."""
+    """Run ``steps`` DEM steps as ``sim.run.run`` does (the heap frozen); their wall time [s].
+    With ``timing``, YADE's per-engine timing is on and zeroed first, so each engine's execTime
+    covers these steps alone."""
     from yade import O
+    from sim.run import heap_frozen
     if timing:
         O.timingEnabled = True
         for e in O.engines:
             e.execTime, e.execCount = 0, 0
-    t0 = time.perf_counter()
-    O.run(steps, True)
-    return time.perf_counter() - t0
+    with heap_frozen():
+        t0 = time.perf_counter()
+        O.run(steps, True)
+        return time.perf_counter() - t0
 
 
 def measure(out_dir, variant, timing=False, steps=STEPS):

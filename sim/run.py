@@ -1,4 +1,6 @@
 """Run a built scene to its end time (or to rest), printing progress, then close its file."""
+import contextlib
+import gc
 import math
 import os
 import sys
@@ -74,6 +76,19 @@ def _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint):
     return f"checkpoint and {built.scene.outputs.h5_path} written, continue with sim.checkpoint.resume(scene)"
 
 
+@contextlib.contextmanager
+def heap_frozen():
+    """Keep what exists now (the scene's handles, the modules) out of Python's cyclic collector
+    until the block ends: its full passes walk every object the process holds, and the engines'
+    Python allocates enough to set one off every few exchanges (``gc.freeze``)."""
+    gc.collect()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+
+
 def run(built, end_time_s=None, progress=True):
     """Advance ``O`` to ``end_time_s`` (the scene's by default), or until the static check
     pauses it, writing a checkpoint every ``run.checkpoint_interval_s`` between steps (never
@@ -106,28 +121,29 @@ def run(built, end_time_s=None, progress=True):
     signals = []
     previous = _catch_sigterm(signals)
     try:
-        while done < steps and not built.static_reached:
-            n = min(poll - O.iter % poll, steps - done)
-            if ckpt_every:
-                n = min(n, ckpt_every - O.iter % ckpt_every)
-                if built.coupling is not None and (O.iter + n) % ckpt_every == 0:
-                    built.coupling.write_fields_at_iter = O.iter + n
-            iter0 = O.iter
-            O.run(n, True)
-            done += O.iter - iter0
-            for error in (built.coupling and built.coupling.error, built.watchdog and built.watchdog.error):
-                if error:
-                    if built.writer is not None:   # the state it stopped in, for a post-mortem
-                        save_checkpoint(built, "postmortem")
-                    raise error
-            # the periodic checkpoint first: a SIGTERM in a chunk that ends on one names it
-            if ckpt_every and O.iter % ckpt_every == 0 and done < steps and not built.static_reached:
-                save_checkpoint(built)
-                if built.coupling is None:
-                    reload(built)
-            if signals:
-                raise Terminated(f"SIGTERM at t = {O.time:.6g} s (step {O.iter}): stopped between steps; "
-                                 + _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint))
+        with heap_frozen():
+            while done < steps and not built.static_reached:
+                n = min(poll - O.iter % poll, steps - done)
+                if ckpt_every:
+                    n = min(n, ckpt_every - O.iter % ckpt_every)
+                    if built.coupling is not None and (O.iter + n) % ckpt_every == 0:
+                        built.coupling.write_fields_at_iter = O.iter + n
+                iter0 = O.iter
+                O.run(n, True)
+                done += O.iter - iter0
+                for error in (built.coupling and built.coupling.error, built.watchdog and built.watchdog.error):
+                    if error:
+                        if built.writer is not None:   # the state it stopped in, for a post-mortem
+                            save_checkpoint(built, "postmortem")
+                        raise error
+                # the periodic checkpoint first: a SIGTERM in a chunk that ends on one names it
+                if ckpt_every and O.iter % ckpt_every == 0 and done < steps and not built.static_reached:
+                    save_checkpoint(built)
+                    if built.coupling is None:
+                        reload(built)
+                if signals:
+                    raise Terminated(f"SIGTERM at t = {O.time:.6g} s (step {O.iter}): stopped between steps; "
+                                     + _checkpoint_on_sigterm(built, ckpt_every, unit, save_checkpoint))
     except BaseException:
         if built.coupling is not None:
             built.coupling.client.kill()

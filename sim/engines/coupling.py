@@ -316,9 +316,10 @@ class FluidCoupling:
             set_force = O.forces.setPermF       # bound once; a tuple converts faster than a Vector3 made in Python
             for i, f in zip(ids.tolist(), map(tuple, held.tolist())):
                 set_force(i, f)
-            for i in np.setdiff1d(self.last_ids, ids):   # removed grains keep no force
-                if bodies[int(i)] is not None:
-                    O.forces.setPermF(int(i), Vector3(0, 0, 0))
+            if not np.array_equal(self.last_ids, ids):
+                for i in np.setdiff1d(self.last_ids, ids):   # removed grains keep no force
+                    if bodies[int(i)] is not None:
+                        O.forces.setPermF(int(i), Vector3(0, 0, 0))
             self.last, self.last_ids = ex, ids
             self.exchanges += 1
             t2 = time.perf_counter()
