@@ -22,9 +22,10 @@ whole and by part; the whole runs' checks go to the rates as ``whole_runs``, whi
 quotes beside its estimate of the same preset and fluid. Runs already in the results file are
 not rerun unless named with --only; a record without report intervals (an older one) is
 checked, not fitted. This host's speed drifts by up to 2x within hours, so every run is
-bracketed by bare YADE's rate (``bench.bare_rate``) just before and after it; the check then
-also scales the prediction by the calibration runs' bare rate over the run's (``host_factor``,
-``host_scaled_error``), for records that have the bracket."""
+bracketed by bare YADE's rate (``bench.bare_rate``) just before and after it: a bracketed
+calibration run is fitted with its times scaled to the calibration's bare rate (``at_bare_M``),
+and the check also scales the prediction by that rate over the run's (``host_factor``,
+``host_scaled_error``)."""
 import argparse
 import json
 import os
@@ -300,6 +301,23 @@ def bare_M_beside(rec):
     return float(np.median(rates)) if rates else None
 
 
+TIMES_S = ("wall_s", "reported_wall_s", "dem_wall_s", "coupling_s", "fluid_wait_s", "solver_s")
+
+
+def at_bare_M(rec, bare_M):
+    """A record as run on a host running bare YADE at ``bare_M``: its times scaled by its
+    bracket's rate over ``bare_M`` (a record without the bracket as it is: it is taken to
+    have met the calibration's rate)."""
+    beside = bare_M_beside(rec)
+    if not beside or not bare_M:
+        return rec
+    f = beside / bare_M
+    out = dict(rec, **{k: f * rec[k] for k in TIMES_S if k in rec})
+    if "segments" in rec:
+        out["segments"] = [dict(g, dem_wall_s=f * g["dem_wall_s"], solver_s=f * g["solver_s"]) for g in rec["segments"]]
+    return out
+
+
 def calibration_bare_M(records, fallback):
     """The host's bare rate the rates were fitted at: the median over the calibration runs'
     brackets when every one has them, else ``fallback`` (the rate recorded when they ran)."""
@@ -342,11 +360,12 @@ def main():
                   f"by report interval: run them (--only)")
             continue
         records = list(mine["runs"].values())
-        rates = fit(records)
         date = time.strftime("%Y-%m-%d") if todo else mine.get("date", time.strftime("%Y-%m-%d"))
         if threads == 1:
             rates_file["bare_M_particle_steps_s"] = calibration_bare_M(records, bare_fallback)
-        checked = check(records, rates, rates_file["bare_M_particle_steps_s"])
+        bare_M = rates_file["bare_M_particle_steps_s"]
+        rates = fit([at_bare_M(r, bare_M) for r in records])
+        checked = check(records, rates, bare_M)
         # what describe() quotes beside its estimate of a case with a whole run checked here
         rates["whole_runs"] = {f"{mine['runs'][n]['preset']} {mine['runs'][n]['fluid']}":
                                {"run": n, "measured_wall_s": c["measured_wall_s"],

@@ -90,38 +90,66 @@ def test_describe_quotes_how_far_off_a_whole_run_of_the_same_case_was(monkeypatc
     assert "whole" not in cost.describe_cost(10_000, 1_000, 400, 200, 3.0, n_threads=2)
 
 
-def test_the_fit_recovers_the_coefficients_its_report_intervals_were_made_with():
-    from bench import cost_model
-    sizes = {127: dict(base_s=2e-5, pair_s=1e-8, real_s=1e-7), 252: dict(base_s=3e-5, pair_s=2e-8, real_s=2e-7),
+FIT_SIZES = {127: dict(base_s=2e-5, pair_s=1e-8, real_s=1e-7), 252: dict(base_s=3e-5, pair_s=2e-8, real_s=2e-7),
              843: dict(base_s=4e-5, pair_s=3e-8, real_s=2.5e-7), 6748: dict(base_s=1e-4, pair_s=4e-8, real_s=5e-7)}
-    moved, share = 2e-3, 0.3
+FIT_MOVED, FIT_SHARE = 2e-3, 0.3
+
+
+def calibration_records(slower=None):
+    """Calibration records made with FIT_SIZES, FIT_MOVED and FIT_SHARE; ``slower``: {name:
+    factor} runs whose every time is that factor longer."""
+    from bench import cost_model
     runs = {"test_dry": (127, 1.0, 1e-5, 0), "test_mixture": (128, 2.0, 1e-5, 1), "reference_mixture": (252, 2.2, 1e-5, 1),
             "study_mixture": (843, 3.0, 2.5e-5, 1), "design_mixture_1.5s": (6748, 1.5, 2.5e-5, 1),
             "paper_fast_mixture": (6748, 7.5, 6e-5, 1)}
+    assert set(runs) == set(cost_model.CALIBRATION)
     records = []
     for name, (grains, end_s, dt_s, coupled) in runs.items():
-        c = sizes[127 if grains == 128 else grains]
+        c = FIT_SIZES[127 if grains == 128 else grains]
+        f = (slower or {}).get(name, 1.0)
         segments = []
         for j in range(6):          # grains leaving, contacts rising into the deposit, a solver beside
             bodies, inter = (1.6 - 0.1 * j) * grains, (4 + 0.3 * (j * 7 % 5)) * grains
             real, solver = (1 + j) * 0.4 * grains, coupled * 1e-4 * (1 + j % 3)
-            per_step = (c["base_s"] + c["pair_s"] * (inter - real) + c["real_s"] * real + moved * bodies * dt_s
-                        + share * solver)
-            segments.append(dict(steps=1000.0, dem_wall_s=1000 * per_step, solver_s=1000 * solver, bodies=bodies,
-                                 interactions=inter, real_interactions=real))
+            per_step = (c["base_s"] + c["pair_s"] * (inter - real) + c["real_s"] * real + FIT_MOVED * bodies * dt_s
+                        + FIT_SHARE * solver)
+            segments.append(dict(steps=1000.0, dem_wall_s=f * 1000 * per_step, solver_s=f * 1000 * solver,
+                                 bodies=bodies, interactions=inter, real_interactions=real))
         records.append(dict(name=name, grains=grains, bonds=grains, mean_interactions=4.5 * grains, dt_s=dt_s,
-                            exchanges=10 * coupled, coupling_s=0.01 * grains, solver_s=0.5, cells=grains,
+                            exchanges=10 * coupled, coupling_s=f * 0.01 * grains, solver_s=f * 0.5, cells=grains,
                             fluid_steps_per_exchange=2, segments=segments,
                             contacts_profile={"grains": grains, "time_s": [0.0, end_s], "per_grain": [0.0, end_s]}))
-    rates = cost_model.fit(records)
-    assert rates["solver_share"] == pytest.approx(share, rel=1e-6)
-    assert rates["moved_s_per_s"] == pytest.approx(moved, rel=1e-6)
-    for got, (grains, want) in zip(rates["dem_step"], sizes.items()):
+    return records
+
+
+def assert_fit_recovers(rates):
+    assert rates["solver_share"] == pytest.approx(FIT_SHARE, rel=1e-6)
+    assert rates["moved_s_per_s"] == pytest.approx(FIT_MOVED, rel=1e-6)
+    for got, (grains, want) in zip(rates["dem_step"], FIT_SIZES.items()):
         assert got == pytest.approx(dict(grains=grains, **want), rel=1e-6)
+
+
+def test_the_fit_recovers_the_coefficients_its_report_intervals_were_made_with():
+    from bench import cost_model
+    rates = cost_model.fit(calibration_records())
+    assert_fit_recovers(rates)
     # 127 and 128 grains are one size, as are the two 6,748-grain runs: the longer profile stands for it
     assert [(p["grains"], p["time_s"][-1]) for p in rates["contacts_per_grain"]] == [
         (128, 2.0), (252, 2.2), (843, 3.0), (6748, 7.5)]
     assert rates["fluid_step_s"][0][1] == pytest.approx(0.5 / 10 / 2)      # a fluid step, two an exchange
+
+
+def test_a_calibration_run_on_a_slower_host_is_fitted_at_the_calibrations_bare_rate():
+    """The whole paper_fast run took 1.5x as long on a host running bare YADE at 2 M against
+    the calibration's 3 M: scaled by its bracket, the fit is the one of the runs at 3 M; as
+    measured it is not (its size's coefficients come out 1.5x off)."""
+    from bench import cost_model
+    records = calibration_records(slower={"paper_fast_mixture": 1.5})
+    records[-1].update(bare_M_before=[1.9, 2.0], bare_M_after=[2.0, 2.1])
+    assert_fit_recovers(cost_model.fit([cost_model.at_bare_M(r, 3.0) for r in records]))
+    with pytest.raises(AssertionError):
+        assert_fit_recovers(cost_model.fit(records))
+    assert cost_model.at_bare_M(records[0], 3.0) is records[0]      # no bracket: as measured
 
 
 def test_the_check_scales_a_prediction_by_the_calibration_hosts_bare_rate_over_the_runs():
