@@ -293,6 +293,23 @@ def test_a_break_yade_made_itself_is_logged_within_the_sweep_interval():
     assert CRITERIA[int(built.breakage.log.as_array()[0, 8])] == "tension_native"
 
 
+def test_a_sweep_that_finds_no_break_keeps_a_quiet_bonds_schedule():
+    """A bond at rest is read every ``max_interval`` steps, on the step, while the sweeps for
+    YADE's own breaks run every ``sweep_interval`` steps in between and read none."""
+    from yade import O
+    max_interval, sweep = 50, 7
+    built, _, _ = one_bond(sigma_c=SIGMA_C, tau_c=SIGMA_C, max_interval=max_interval, sweep_interval=sweep)
+    brk = built.breakage
+    read_at = []
+    for _ in range(4 * max_interval + 1):
+        reads = brk.bond_reads
+        O.step()
+        if brk.bond_reads > reads:
+            read_at.append(int(brk.last_read_iter[0]))
+    assert len(read_at) == 4 and all(b - a == max_interval for a, b in zip(read_at, read_at[1:]))
+    assert brk.checks >= 4 * max_interval // sweep
+
+
 def test_bond_force_read_is_the_force_vector_norm_under_tension_and_shear():
     """``BondReader.read_forces`` takes |F| from F_n and |F_s| (YADE keeps the shear force in
     the tangent plane); it must equal the norm of YADE's force vectors."""

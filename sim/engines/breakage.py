@@ -99,6 +99,9 @@ class BondBreakage:
             by_tension = sig / self.placed.sigma_c_Pa[native] >= tau / self.placed.tau_c_Pa[native]
             crit = np.where(by_tension, CRITERIA.index("tension_native"), CRITERIA.index("shear_native"))
             self._record(O, native, crit, sig, tau)
+        elif not len(due):      # a sweep that found nothing: no bond read, the schedule stands
+            self._next_call(O, np.flatnonzero(self.reader.intact))
+            return
         idx, f_n, f_s, m_t, m_b = self.reader.read(due)
         self.bond_reads += len(idx)
         r = self.placed.bond_radius_m[idx]
@@ -133,6 +136,11 @@ class BondBreakage:
                                                 np.minimum(self.next_check_iter[intact], earliest))
         if after_break:
             self.next_check_iter[intact] = now + 1
+        self._next_call(O, intact)
+
+    def _next_call(self, O, intact):
+        """Run the engine again at the next bond due or the next sweep, whichever comes first."""
+        now = O.iter
         nxt = min(int(self.next_check_iter[intact].min()) if len(intact) else now + self.max_interval,
                   self.next_sweep_iter)
         O.labeledEngine(self.engine_label).iterPeriod = max(nxt - now, 1)
