@@ -30,6 +30,7 @@ def main():
     from sim import debris_impact
     from sim import reporters as rep
     from sim.build import build
+    from sim.run import heap_frozen
     out_dir = tempfile.mkdtemp(prefix="engine_parts_")
     p = {**debris_impact.DEFAULTS, **debris_impact.PRESETS["quick"], "preset": "quick", "out_dir": out_dir}
     built = build(debris_impact.scene_from_params(p))
@@ -41,9 +42,10 @@ def main():
     __main__._engine_parts_breakage = _timed(times, "call_s", brk)
     O.labeledEngine("bond_breakage").command = "_engine_parts_breakage()"
     calls0, reads0 = brk.checks, brk.bond_reads
-    t0 = time.perf_counter()
-    O.run(STEPS, True)
-    wall = time.perf_counter() - t0
+    with heap_frozen():          # as sim.run steps
+        t0 = time.perf_counter()
+        O.run(STEPS, True)
+        wall = time.perf_counter() - t0
     reads = brk.bond_reads - reads0
     breakage = {"steps": STEPS, "wall_s": wall, "ms_per_step": 1e3 * wall / STEPS, "bonds": len(brk.placed.bond_body_ids),
                 "calls": brk.checks - calls0, "bond_reads": reads, "share_of_wall": times["call_s"] / wall,
@@ -57,10 +59,11 @@ def main():
     for r in built.dispatcher.reporters:
         r.report = _timed(parts, "report " + r.name, r.report)
     period = O.labeledEngine("reporters").iterPeriod
-    t0 = time.perf_counter()
-    for _ in range(REPORTS):
-        O.run(period, True)
-    wall = time.perf_counter() - t0
+    with heap_frozen():
+        t0 = time.perf_counter()
+        for _ in range(REPORTS):
+            O.run(period, True)
+        wall = time.perf_counter() - t0
     reports = {"reports": REPORTS, "steps_between": period, "ms_per_step": 1e3 * wall / (REPORTS * period),
                "ms_per_report": {k: 1e3 * v / REPORTS for k, v in sorted(parts.items(), key=lambda kv: -kv[1]) if v > 0}}
     res = {"date": time.strftime("%Y-%m-%d"), "scene": "quick, 35 deg, phi 0.4983, Barrier I, dry, from t = 1 s",
