@@ -106,8 +106,27 @@ def test_ladder_errors_and_pareto_front():
     assert pareto([(1, 0.5), (2, 0.1), (3, 0.2), (4, 0.01), (4, 0.01)]) in ([0, 1, 3, 4], [0, 1, 4, 3])
     assert knob_of("dt_safety_0.2") == "dt_safety" and knob_of("weak_breakage_10") == "weak_breakage"
     assert knob_of("base_noise") == "base" and reference_of("weak_breakage_100") == "weak_breakage_1"
+    assert reference_of("weak_sweep_1000") == "weak_sweep_1"
     with pytest.raises(ValueError):
         knob_of("unknown_knob")
+
+
+def test_sweep_delays_count_yades_own_breaks_and_how_late_each_was_logged():
+    """Bond 3 broke natively at step 120 in the reference, found at step 200 in the row; bond
+    5 by the combined criterion at step 90 in both; bond 8 only in the row."""
+    from sim.engines.breakage import CRITERIA, LOG_FIELDS
+    from studies.ladder import sweep_delays
+
+    def log(*rows):
+        out = np.zeros((len(rows), len(LOG_FIELDS)))
+        for k, (it, bond, crit) in enumerate(rows):
+            out[k, [LOG_FIELDS.index("iter"), LOG_FIELDS.index("bond"), LOG_FIELDS.index("criterion")]] = (
+                it, bond, CRITERIA.index(crit))
+        return out
+    ref = log((90, 5, "sigma_max"), (120, 3, "tension_native"))
+    row = log((90, 5, "sigma_max"), (200, 3, "tension_native"), (300, 8, "shear_native"))
+    assert sweep_delays(row, ref) == ("3 breaks, 2 YADE's own, logged 0 to 80 steps from the reference's, "
+                                      "1 bonds broken in one run only")
 
 
 def test_seed_spreads_group_by_fidelity():
