@@ -18,12 +18,10 @@ import argparse
 import json
 import os
 import pathlib
-import subprocess
-import sys
 import tempfile
 import time
 
-from bench.paper_profile import ensure_states, interleaved
+from bench.paper_profile import ensure_states, in_process, interleaved
 
 PHASES = ("flow", "impact")                # bench.paper_profile's first two states
 DEFAULT = -0.5                             # YADE's InsertionSortCollider.verletDist
@@ -31,11 +29,7 @@ DISTANCES = (DEFAULT, 0.005, 0.0075, 0.01)
 
 
 def _window(states, phase, verlet, steps):
-    call = (f"from bench.paper_profile import measure; "
-            f"measure('paper_fast', {states!r}, {phase}, 'bare', {steps}, verlet_dist={verlet!r})")
-    proc = subprocess.run([sys.executable, "-c", call], check=True, capture_output=True, text=True,
-                          env=dict(os.environ, OMP_NUM_THREADS="1"))
-    w = json.loads(proc.stdout.strip().splitlines()[-1])
+    w = in_process(1, f"measure('paper_fast', {states!r}, {phase}, 'bare', {steps}, verlet_dist={verlet!r})")
     return {"wall_ms_step": 1e3 * w["wall_s"] / w["steps"], "verlet_m": w["verlet_dist"],
             "collider_ms_step": 1e3 * w["engines_s"]["collider"] / w["steps"],
             "interactions_ms_step": 1e3 * w["engines_s"]["interactions"] / w["steps"],

@@ -22,15 +22,13 @@ import json
 import os
 import pathlib
 import shutil
-import subprocess
-import sys
 import tempfile
 import time
 
 import numpy as np
 
 from bench.dem_overhead import timed_run
-from bench.paper_profile import PHASE_TIMES_S, ensure_states, interleaved
+from bench.paper_profile import PHASE_TIMES_S, ensure_states, in_process, interleaved
 
 WARMUP_STEPS = 500
 VARIANTS = {"order": ("packing", "z_order"), "rotations": ("updated", "not_updated")}
@@ -101,12 +99,6 @@ def rotations_window(variant, states, steps):
     print(json.dumps(out))
 
 
-def _window(call):
-    proc = subprocess.run([sys.executable, "-c", f"from bench.contact_loop import *; {call}"], check=True,
-                          capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--states", help="bench.paper_profile's paper_fast states folder (prepared there if absent)")
@@ -122,7 +114,7 @@ def main(argv=None):
                "repeats": a.repeats, "window_steps": a.window_steps, "changes": {}}
     for change, variants in VARIANTS.items():
         rows = {}
-        for v, (med, ratio, (lo, hi)) in interleaved(variants, lambda v: _window(calls[change](v)), a.repeats).items():
+        for v, (med, ratio, (lo, hi)) in interleaved(variants, lambda v: in_process(1, calls[change](v), "bench.contact_loop"), a.repeats).items():
             rows[v] = {**med, "over_reference": ratio, "over_reference_range": [lo, hi]}
             print(f"[contact_loop] {change} {v}: {med['wall_ms_step']:.2f} ms a step (interaction loop "
                   f"{med['interactions_ms_step']:.2f}), {med['pairs']} pairs, {med['contacts']} contacts; "

@@ -18,23 +18,17 @@ import argparse
 import json
 import os
 import pathlib
-import subprocess
-import sys
 import tempfile
 import time
 
-from bench.paper_profile import ensure_states, interleaved
+from bench.paper_profile import ensure_states, in_process, interleaved
 
 PHASES = ("flow", "impact")                # bench.paper_profile's first two states
 THREADS = 2
 
 
 def _window(states, phase, interval, steps):
-    call = (f"from bench.paper_profile import measure; "
-            f"measure('paper_fast', {states!r}, {phase}, 'project', {steps}, interval_steps={interval!r})")
-    proc = subprocess.run([sys.executable, "-c", call], check=True, capture_output=True, text=True,
-                          env=dict(os.environ, OMP_NUM_THREADS=str(THREADS)))
-    w = json.loads(proc.stdout.strip().splitlines()[-1])
+    w = in_process(THREADS, f"measure('paper_fast', {states!r}, {phase}, 'project', {steps}, interval_steps={interval!r})")
     c = w["coupling_s"]
     return {"wall_ms_step": 1e3 * w["wall_s"] / w["steps"], "interval_steps": w["coupling_interval_steps"],
             "exchanges": w["exchanges"], "exchange_and_gather_s": c["gather_s"] + c["exchange_s"],

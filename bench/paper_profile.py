@@ -75,7 +75,7 @@ def ensure_states(preset, states, times_s=(PHASE_TIMES_S["flow"], PHASE_TIMES_S[
     1-thread process."""
     if not all(os.path.isdir(f"{states}_{k}") for k in range(len(times_s))):
         os.makedirs(states, exist_ok=True)
-        _in_process(1, f"prepare({preset!r}, {states!r}, {list(times_s)!r})")
+        in_process(1, f"prepare({preset!r}, {states!r}, {list(times_s)!r})")
 
 
 def measure(preset, out_dir, phase, variant, steps, verlet_dist=None, interval_steps=None):
@@ -125,9 +125,10 @@ def drag_response_labels(built):
     return () if built.drag_response is None else tuple(LABEL.format(k) for k in range(built.drag_response.count))
 
 
-def _in_process(threads, call):
-    """Run ``call`` in a fresh process; its last line of output, as JSON."""
-    code = f"from bench.paper_profile import *; {call}"
+def in_process(threads, call, module="bench.paper_profile"):
+    """Run ``call`` (with ``module``'s names) in a fresh process on ``threads`` OpenMP threads;
+    its last line of output, as JSON."""
+    code = f"from {module} import *; {call}"
     proc = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
                           env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -237,7 +238,7 @@ def main(argv=None):
             rep = {}
             for threads in (1, 2):
                 for variant in ("project", "bare"):
-                    rep[f"{variant}_threads_{threads}"] = _in_process(
+                    rep[f"{variant}_threads_{threads}"] = in_process(
                         threads, f"measure({a.preset!r}, {base!r}, {k}, {variant!r}, {a.window_steps!r})")
             reps.append(rep)
         rows = median_window(reps)
