@@ -8,12 +8,13 @@ Each run is a fresh process (``run_one``) that builds the 35 deg, phi 0.4983, Ba
 and runs it whole; its record keeps what the fit needs from its HDF5 ``series/cost`` (wall time,
 steps, bodies, interactions and real ones at every report) and ``series/fluid`` (the coupling's
 gather, exchange, waiting and solver times), by report interval (``segments``), so that ``--fit``
-needs no run file. Rates, from the CALIBRATION runs (whole runs, one per scene size but the
-first and the paper's): the DEM's time per step as t_0 + c_pair (I - R) + c_real R per size, a
-least-squares fit over the report intervals of that size's runs (flow and deposit), relative
-to each interval's time, with c_move N dt, the collider's part, fitted on the size run at two
-steps (the paper's: `design` for 1.5 s and `paper_fast` whole); the solver's share k of the
-cores from the dry and the coupled run of the first size; the interactions per grain (beyond
+needs no run file. Rates, from the CALIBRATION runs (whole runs, one or more per scene size):
+the DEM's time per step as t_0 + c_pair (I - R) + c_real R per size, a least-squares fit over
+the report intervals of that size's runs (flow and deposit), relative to each interval's time,
+with c_move N dt, the collider's part, fitted on the size run at two steps (the paper's:
+`design` for 1.5 s and `paper_fast` whole); the solver's share k of the cores (the DEM's time
+per second of the solver's beside it) from the dry and the coupled runs of each size that has
+both, linear in log G between them; the interactions per grain (beyond
 the bonds), the exchange's time and the fluid step's, each at the runs' sizes (grains, cells);
 and the contacts per grain along each size's longest run.
 The check predicts every run from its scene alone (steps, grains, nodes, bonds, end time,
@@ -28,6 +29,7 @@ and the check also scales the prediction by that rate over the run's (``host_fac
 ``host_scaled_error``)."""
 import argparse
 import json
+import math
 import os
 import pathlib
 import subprocess
@@ -48,17 +50,19 @@ RUNS = {   # name: (preset, fluid, end_time_s or None for the preset's)
     "test_mixture": ("test", "mixture", None),
     "reference_mixture": ("reference", "mixture", None),
     "quick_dry": ("quick", "dry", None),
+    "study_dry": ("study", "dry", None),
     "study_mixture": ("study", "mixture", None),
+    "design_dry_1.5s": ("design", "dry", 1.5),
     "design_mixture_1.5s": ("design", "mixture", 1.5),
     "design_mixture_7.5s": ("design", "mixture", 7.5),
     "paper_fast_mixture": ("paper_fast", "mixture", None),
     "paper_mixture": ("paper", "mixture", None),
 }
-# whole runs, one scene size each but the first (dry and coupled: the solver's share) and the
-# paper's (two steps: the collider's share; the 1.5 s run's flow, the whole run's deposit)
-CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_mixture", "design_mixture_1.5s",
-               "paper_fast_mixture")
-SOLVER_SHARE_RUNS = ("test_dry", "test_mixture")
+# whole runs, one per scene size, dry and coupled where the solver's share is fitted (the first,
+# the study's and the paper's), the paper's at two steps (the collider's share; the 1.5 s runs'
+# flow, the whole run's deposit)
+CALIBRATION = ("test_dry", "test_mixture", "reference_mixture", "study_dry", "study_mixture", "design_dry_1.5s",
+               "design_mixture_1.5s", "paper_fast_mixture")
 SEGMENTS = 20             # report intervals a record keeps for the fit
 BRACKET_REPEATS = 3       # bare-rate windows just before and just after each run
 # checked on the others: quick whole, and at the paper's scale the whole 7.5 s `design` and `paper` runs
@@ -203,23 +207,34 @@ def fit(records):
     from scipy.optimize import nnls
     cal = [r for r in records if r["name"] in CALIBRATION]
     terms = [c for _, c in DEM_TERMS]
-    both = [(g, r) for r in cal if r["name"] in SOLVER_SHARE_RUNS for g in r["segments"]]
-    solver_share = float(nnls(*_nnls_rows(both, terms + [_moved, _solver]))[0][-1])
+    groups = _size_groups(cal)
+    # the solver's share of the cores at each size run dry and coupled, in log G between them
+    fitted = [(math.log(group[0]["grains"]), float(nnls(*_nnls_rows([(g, r) for r in group for g in r["segments"]],
+                                                                    terms + [_moved, _solver]))[0][-1]))
+              for group in groups if len({bool(r["exchanges"]) for r in group}) == 2]
+    if not fitted:
+        raise ValueError(f"no scene size among {', '.join(CALIBRATION)} was run both dry and coupled: "
+                         f"the solver's share cannot be fitted")
+    shares = [float(np.interp(math.log(group[0]["grains"]), *zip(*fitted))) for group in groups]
+    share_of = {r["name"]: k for group, k in zip(groups, shares) for r in group}
+
+    def solver_part(g, rec):
+        return share_of[rec["name"]] * _solver(g, rec)
     # the collider's share from the sizes run at two steps or more (alone it follows the constant)
-    stepped = [(g, r) for group in _size_groups(cal) if len({r["dt_s"] for r in group}) > 1
-               for r in group for g in r["segments"]]
-    moved = float(nnls(*_nnls_rows(stepped, terms + [_moved], [(solver_share, _solver)]))[0][-1]) if stepped else 0.0
+    stepped = [(g, r) for group in groups if len({r["dt_s"] for r in group}) > 1 for r in group for g in r["segments"]]
+    moved = float(nnls(*_nnls_rows(stepped, terms + [_moved], [(1.0, solver_part)]))[0][-1]) if stepped else 0.0
     sizes = []
-    for group in _size_groups(cal):
+    for group, share in zip(groups, shares):
         rows = _nnls_rows([(g, r) for r in group for g in r["segments"]], terms,
-                          [(solver_share, _solver), (moved, _moved)])
+                          [(1.0, solver_part), (moved, _moved)])
         coef, _ = nnls(*rows)
-        sizes.append(dict(grains=group[0]["grains"], **{k: float(v) for (k, _), v in zip(DEM_TERMS, coef)}))
+        sizes.append(dict(grains=group[0]["grains"], **{k: float(v) for (k, _), v in zip(DEM_TERMS, coef)},
+                          solver_share=share))
     coupled = [r for r in cal if r["exchanges"]]
     per_grain = _table((r["grains"], (r["mean_interactions"] - r["bonds"]) / r["grains"]) for r in cal)
     profiles = [resampled(max((r["contacts_profile"] for r in group), key=lambda p: p["time_s"][-1]))
-                for group in _size_groups(cal)]
-    return dict(dem_step=sizes, solver_share=solver_share, moved_s_per_s=moved, interactions_per_grain=per_grain,
+                for group in groups]
+    return dict(dem_step=sizes, moved_s_per_s=moved, interactions_per_grain=per_grain,
                 contacts_per_grain=profiles,
                 exchange_s=_table((r["grains"], r["coupling_s"] / r["exchanges"]) for r in coupled),
                 fluid_step_s=_table((r["cells"], r["solver_s"] / r["exchanges"] / (r.get("fluid_steps_per_exchange") or 1))

@@ -75,14 +75,14 @@ def estimated_real_interactions(grains, bonds, end_time_s, rates):
 
 
 def dem_step_s(rates, grains, interactions, real, bodies, dt_s, solver_s_per_step=0.0):
-    """The DEM's wall time per step: t_0 + c_pair (I - R) + c_real R at the coefficients of
-    ``grains`` (linear in log G between the calibrated sizes), plus c_move N dt and k x the
-    solver's time per DEM step."""
+    """The DEM's wall time per step: t_0 + c_pair (I - R) + c_real R plus k x the solver's time
+    per DEM step at the coefficients of ``grains`` (linear in log G between the calibrated
+    sizes), plus c_move N dt."""
     sizes = rates["dem_step"]
     at = lambda key: float(np.interp(math.log(grains), [math.log(c["grains"]) for c in sizes],  # noqa: E731
                                      [c[key] for c in sizes]))
     return (at("base_s") + at("pair_s") * max(0.0, interactions - real) + at("real_s") * real
-            + rates["moved_s_per_s"] * bodies * dt_s + rates["solver_share"] * solver_s_per_step)
+            + rates["moved_s_per_s"] * bodies * dt_s + at("solver_share") * solver_s_per_step)
 
 
 def exchange_s(rates, grains):
@@ -130,9 +130,10 @@ def describe_cost(steps, grains, bonds, nodes, end_time_s, exchanges=0, cells=0,
     ``whole_runs``), how far off that estimate was."""
     measured = load_rates()
     n = threads() if n_threads is None else n_threads
-    if measured is None or "solver_share" not in measured["threads"].get(str(n), {}):
+    mine = measured["threads"].get(str(n), {}) if measured else {}
+    if not all("solver_share" in size for size in mine.get("dem_step", [{}])):     # none, or an older model's
         return f"no cost estimate: no rates measured for {n} thread(s) (/usr/bin/python3 -m bench.cost_model)"
-    wall = predicted_wall_s(measured["threads"][str(n)], steps=steps, grains=grains, bonds=bonds, nodes=nodes,
+    wall = predicted_wall_s(mine, steps=steps, grains=grains, bonds=bonds, nodes=nodes,
                             end_time_s=end_time_s, exchanges=exchanges, cells=cells, fluid_steps=fluid_steps)
     text = (f"expected about {math.ceil(wall / 60)} min on {n} thread(s) at the rates measured on "
             f"{measured['machine']} ({measured['date']}; bare YADE {measured['bare_M_particle_steps_s']:.2g} M "

@@ -1,16 +1,18 @@
 """Tier 1: sim.cost's wall-time model against the sum written out by hand."""
+import math
+
 import pytest
 
 from sim import cost
 
 # at 1,000 grains a step costs 0.1 ms, 0.2 us a pair near contact and 0.8 us a real
 # interaction (at 10,000 grains: 0.3 ms, 0.2 us and 1.6 us), 50 us per body and second of step
-# (the collider) and half the solver's time per step; 3 interactions per grain; contacts per
+# (the collider) and half the solver's time per step (1.5x at 10,000); 3 interactions per grain; contacts per
 # grain 0.5 up to 1 s, rising to 1 at 2 s and 2 at 3 s; an exchange 3 ms with 1,000 grains and
 # 4 ms with 2,000, a fluid step 6 ms on 1,000 cells and 501 ms on 100,000
-RATES = dict(dem_step=[dict(grains=1_000, base_s=1e-4, pair_s=2e-7, real_s=8e-7),
-                       dict(grains=10_000, base_s=3e-4, pair_s=2e-7, real_s=1.6e-6)],
-             moved_s_per_s=50e-6, solver_share=0.5, interactions_per_grain=[[10, 3.0], [1e5, 3.0]],
+RATES = dict(dem_step=[dict(grains=1_000, base_s=1e-4, pair_s=2e-7, real_s=8e-7, solver_share=0.5),
+                       dict(grains=10_000, base_s=3e-4, pair_s=2e-7, real_s=1.6e-6, solver_share=1.5)],
+             moved_s_per_s=50e-6, interactions_per_grain=[[10, 3.0], [1e5, 3.0]],
              contacts_per_grain=[{"grains": 1_000, "time_s": [1.0, 2.0, 3.0], "per_grain": [0.5, 1.0, 2.0]}],
              exchange_s=[[1_000, 3e-3], [2_000, 4e-3]], fluid_step_s=[[1_000, 6e-3], [100_000, 0.501]])
 KW = dict(steps=10_000, grains=1_000, bonds=400, nodes=200, end_time_s=3.0)      # dt 0.3 ms
@@ -31,10 +33,10 @@ def test_a_dry_run_costs_its_steps_at_its_pairs_real_interactions_and_moves():
 
 
 def test_the_coefficients_go_linearly_in_log_grains_between_the_sizes_and_are_held_beyond():
-    mid = 10 ** 3.5          # halfway in log G: base 0.2 ms, real 1.2 us
-    assert cost.dem_step_s(RATES, mid, 1_000, 1_000, 0, 0.0) == pytest.approx(2e-4 + 1.2e-6 * 1_000)
-    assert cost.dem_step_s(RATES, 100, 1_000, 1_000, 0, 0.0) == pytest.approx(1e-4 + 8e-7 * 1_000)
-    assert cost.dem_step_s(RATES, 1e5, 1_000, 1_000, 0, 0.0) == pytest.approx(3e-4 + 1.6e-6 * 1_000)
+    mid = 10 ** 3.5          # halfway in log G: base 0.2 ms, real 1.2 us, the solver's share 1.0
+    assert cost.dem_step_s(RATES, mid, 1_000, 1_000, 0, 0.0, 1e-4) == pytest.approx(2e-4 + 1.2e-6 * 1_000 + 1e-4)
+    assert cost.dem_step_s(RATES, 100, 1_000, 1_000, 0, 0.0, 1e-4) == pytest.approx(1e-4 + 8e-7 * 1_000 + 0.5e-4)
+    assert cost.dem_step_s(RATES, 1e5, 1_000, 1_000, 0, 0.0, 1e-4) == pytest.approx(3e-4 + 1.6e-6 * 1_000 + 1.5e-4)
 
 
 def test_a_coupled_run_adds_its_exchanges_the_solvers_share_and_the_solver_where_it_outlasts_the_dem():
@@ -65,6 +67,9 @@ def test_describe_names_the_rates_or_says_none_were_measured(monkeypatch):
     assert "no rates measured for 2" in cost.describe_cost(10_000, 1_000, 400, 200, 3.0, n_threads=2)
     measured["threads"]["2"] = {"dem_interaction_step_s": [[1_000, 1e-7]]}      # an older model's rates
     assert "no rates measured for 2" in cost.describe_cost(10_000, 1_000, 400, 200, 3.0, n_threads=2)
+    one_share = [{k: v for k, v in size.items() if k != "solver_share"} for size in RATES["dem_step"]]
+    measured["threads"]["2"] = dict(RATES, dem_step=one_share, solver_share=0.5)      # the one-share model's
+    assert "no rates measured for 2" in cost.describe_cost(10_000, 1_000, 400, 200, 3.0, n_threads=2)
 
 
 def test_describe_quotes_what_rows_two_at_once_took(monkeypatch):
@@ -92,27 +97,32 @@ def test_describe_quotes_how_far_off_a_whole_run_of_the_same_case_was(monkeypatc
 
 FIT_SIZES = {127: dict(base_s=2e-5, pair_s=1e-8, real_s=1e-7), 252: dict(base_s=3e-5, pair_s=2e-8, real_s=2e-7),
              843: dict(base_s=4e-5, pair_s=3e-8, real_s=2.5e-7), 6748: dict(base_s=1e-4, pair_s=4e-8, real_s=5e-7)}
-FIT_MOVED, FIT_SHARE = 2e-3, 0.3
+FIT_MOVED = 2e-3
+# the solver's share where a size was run dry and coupled; at 252 grains linear in log G between
+FIT_SHARES = {127: 1.7, 843: 0.2, 6748: 0.4}
+FIT_SHARES[252] = 1.7 + (0.2 - 1.7) * math.log(252 / 127) / math.log(843 / 127)
 
 
 def calibration_records(slower=None):
-    """Calibration records made with FIT_SIZES, FIT_MOVED and FIT_SHARE; ``slower``: {name:
+    """Calibration records made with FIT_SIZES, FIT_MOVED and FIT_SHARES; ``slower``: {name:
     factor} runs whose every time is that factor longer."""
     from bench import cost_model
     runs = {"test_dry": (127, 1.0, 1e-5, 0), "test_mixture": (128, 2.0, 1e-5, 1), "reference_mixture": (252, 2.2, 1e-5, 1),
-            "study_mixture": (843, 3.0, 2.5e-5, 1), "design_mixture_1.5s": (6748, 1.5, 2.5e-5, 1),
+            "study_dry": (843, 3.0, 2.5e-5, 0), "study_mixture": (843, 3.0, 2.5e-5, 1),
+            "design_dry_1.5s": (6748, 1.5, 2.5e-5, 0), "design_mixture_1.5s": (6748, 1.5, 2.5e-5, 1),
             "paper_fast_mixture": (6748, 7.5, 6e-5, 1)}
     assert set(runs) == set(cost_model.CALIBRATION)
     records = []
     for name, (grains, end_s, dt_s, coupled) in runs.items():
-        c = FIT_SIZES[127 if grains == 128 else grains]
+        size = 127 if grains == 128 else grains
+        c, share = FIT_SIZES[size], FIT_SHARES[size]
         f = (slower or {}).get(name, 1.0)
         segments = []
         for j in range(6):          # grains leaving, contacts rising into the deposit, a solver beside
             bodies, inter = (1.6 - 0.1 * j) * grains, (4 + 0.3 * (j * 7 % 5)) * grains
             real, solver = (1 + j) * 0.4 * grains, coupled * 1e-4 * (1 + j % 3)
             per_step = (c["base_s"] + c["pair_s"] * (inter - real) + c["real_s"] * real + FIT_MOVED * bodies * dt_s
-                        + FIT_SHARE * solver)
+                        + share * solver)
             segments.append(dict(steps=1000.0, dem_wall_s=f * 1000 * per_step, solver_s=f * 1000 * solver,
                                  bodies=bodies, interactions=inter, real_interactions=real))
         records.append(dict(name=name, grains=grains, bonds=grains, mean_interactions=4.5 * grains, dt_s=dt_s,
@@ -123,10 +133,9 @@ def calibration_records(slower=None):
 
 
 def assert_fit_recovers(rates):
-    assert rates["solver_share"] == pytest.approx(FIT_SHARE, rel=1e-6)
     assert rates["moved_s_per_s"] == pytest.approx(FIT_MOVED, rel=1e-6)
     for got, (grains, want) in zip(rates["dem_step"], FIT_SIZES.items()):
-        assert got == pytest.approx(dict(grains=grains, **want), rel=1e-6)
+        assert got == pytest.approx(dict(grains=grains, solver_share=FIT_SHARES[grains], **want), rel=1e-6)
 
 
 def test_the_fit_recovers_the_coefficients_its_report_intervals_were_made_with():
