@@ -62,10 +62,10 @@ class FluidClient:
 
     case: a FluidCase (its predicted cell centres are checked against the handshake) or a case
     directory. solver: binary (default fluid.solver_path()). step_timeout_s bounds every wait for
-    the solver; connect_timeout_s its start-up."""
+    the solver; connect_timeout_s its start-up; niceness is added to the solver process's."""
 
     def __init__(self, case, solver=None, *, step_timeout_s=30.0, connect_timeout_s=60.0,
-                 poll_s=0.1, centre_tol_m=1e-6):
+                 poll_s=0.1, centre_tol_m=1e-6, niceness=0):
         self.case = case if hasattr(case, "cell_centres") else None
         self.case_dir = Path(case.path if self.case is not None else case)
         self.solver = Path(solver or solver_path())
@@ -73,6 +73,7 @@ class FluidClient:
         self.connect_timeout_s = float(connect_timeout_s)
         self.poll_s = float(poll_s)
         self.centre_tol_m = float(centre_tol_m)
+        self.niceness = int(niceness)
         self.log_path = self.case_dir / "log.debrisInterFoam"
         self.proc = None
         self.sock = None
@@ -98,6 +99,8 @@ class FluidClient:
                 [str(self.solver), "-case", str(self.case_dir), "-coupled", path],
                 stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                 env=foam_env(), start_new_session=True)
+            if self.niceness:
+                os.setpriority(os.PRIO_PROCESS, self.proc.pid, os.getpriority(os.PRIO_PROCESS, 0) + self.niceness)
             deadline = time.monotonic() + self.connect_timeout_s
             while True:
                 r, _, _ = select.select([srv], [], [], self.poll_s)

@@ -25,10 +25,11 @@ whole calibration run of the nearest size (held past its end). Rates per thread 
 predicted with the rates of its OpenMP threads."""
 import json
 import math
-import os
 import pathlib
 
 import numpy as np
+
+from base.host import threads
 
 RATES_PATH = pathlib.Path(__file__).with_name("cost_rates.json")
 
@@ -39,11 +40,6 @@ def load_rates(path=RATES_PATH):
         return json.loads(pathlib.Path(path).read_text())
     except FileNotFoundError:
         return None
-
-
-def threads():
-    """The OpenMP threads YADE runs with here."""
-    return int(os.environ.get("OMP_NUM_THREADS", "1") or 1)
 
 
 def _log_log(table, x):

@@ -8,7 +8,7 @@ import signal
 import time
 
 from .clock import cpu_s
-from .cost import threads
+from base.host import threads
 from .params import max_steps
 
 

@@ -137,3 +137,16 @@ def test_automatic_interval_without_drag_is_capped(tmp_path):
     built = build(mixture_scene(tmp_path, end_time_s=0.1, drag_law="none"))
     assert built.coupling_interval_steps == MAX_AUTO_INTERVAL_STEPS
     built.coupling.stop()
+
+
+@pytest.mark.parametrize("omp_threads", ["1", "2"])
+def test_the_solver_gives_way_to_yades_threads(tmp_path, monkeypatch, omp_threads):
+    """Beside two or more OpenMP threads the solver runs at a lower priority than the run."""
+    from sim.engines.coupling import SOLVER_NICENESS_BESIDE_THREADS
+    monkeypatch.setenv("OMP_NUM_THREADS", omp_threads)
+    built = build(mixture_scene(tmp_path, end_time_s=0.01))
+    try:
+        raised = os.getpriority(os.PRIO_PROCESS, built.coupling.client.proc.pid) - os.getpriority(os.PRIO_PROCESS, 0)
+    finally:
+        built.coupling.stop()
+    assert raised == (SOLVER_NICENESS_BESIDE_THREADS if omp_threads == "2" else 0)

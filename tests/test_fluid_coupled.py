@@ -330,3 +330,17 @@ def test_grains_leaving_through_an_open_end_keep_alpha_bounded(tmp_path):
             eps = np.where(exit_cells, 0.5 if k % 2 else 0.65, 1.0)    # grains out, then in
             st = fl.step(0.004 * k, eps, np.zeros(n), np.zeros((n, 3)))
             assert st.alpha.max() <= 1.0 + 1e-6 and st.alpha.min() >= -1e-6, k
+
+
+def test_the_solver_runs_at_the_niceness_asked_above_its_parent(tmp_path):
+    require_solver()
+    own = os.getpriority(os.PRIO_PROCESS, 0)
+    for niceness in (0, 7):
+        with FluidClient(column_case(tmp_path / f"n{niceness}"), niceness=niceness) as fl:
+            assert os.getpriority(os.PRIO_PROCESS, fl.proc.pid) == min(19, own + niceness)
+
+
+def test_a_run_on_more_than_one_thread_lowers_the_solvers_priority():
+    from sim.engines.coupling import SOLVER_NICENESS_BESIDE_THREADS, solver_niceness
+    assert solver_niceness(1) == 0
+    assert solver_niceness(2) == solver_niceness(4) == SOLVER_NICENESS_BESIDE_THREADS > 0

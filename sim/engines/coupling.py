@@ -26,6 +26,7 @@ import warnings
 import numpy as np
 
 from base.constants import sphere_volume_m3
+from base.host import threads
 from base.validate import ParameterError
 
 # the densest cell the interval check assumes, at least: a random packing's interior; a
@@ -34,6 +35,14 @@ from base.validate import ParameterError
 EPS_P_DENSE = 0.6
 # the longest automatic coupling interval (the presets' fixed one before model-B drag)
 MAX_AUTO_INTERVAL_STEPS = 100
+# the solver's niceness where YADE runs more than one OpenMP thread: the solver then shares their
+# cores, and a thread it holds off stalls the others at every barrier (bench/solver_niceness.py)
+SOLVER_NICENESS_BESIDE_THREADS = 10
+
+
+def solver_niceness(omp_threads):
+    """What the solver's niceness is raised by beside ``omp_threads`` YADE threads."""
+    return SOLVER_NICENESS_BESIDE_THREADS if omp_threads > 1 else 0
 
 
 def cell_volume_m3(scene):
@@ -215,7 +224,8 @@ class FluidCoupling:
         self.all_ids = np.sort(np.concatenate(ids))
         self.all_radii = np.array([O.bodies[int(i)].shape.radius for i in self.all_ids])
         self.all_masses = np.array([O.bodies[int(i)].state.mass for i in self.all_ids])
-        self.client = FluidClient(self.case, step_timeout_s=self.settings.step_timeout_s)
+        self.client = FluidClient(self.case, step_timeout_s=self.settings.step_timeout_s,
+                                  niceness=solver_niceness(threads()))
         self.client.start()
         self.mesh.verify_cells(self.client.centres, self.client.volumes)
         n = self.mesh.n_cells
