@@ -49,14 +49,13 @@ def main(argv=None):
                "load_average_1min_at_start": os.getloadavg()[0],
                "repeats": a.repeats, "window_steps": a.window_steps, "phases": {}}
     for k, phase in enumerate(PHASES):
-        rows = {}
-        windows = interleaved(DISTANCES, lambda v: _window(states, k, v, a.window_steps), a.repeats)
-        for v, (med, ratio, (lo, hi)) in windows.items():       # against DISTANCES[0], the default
-            rows[str(v)] = {**med, "over_default": ratio, "over_default_range": [lo, hi]}
-            print(f"[collider_verlet] {phase} verlet {med['verlet_m'] * 1e3:.1f} mm: {med['wall_ms_step']:.2f} ms a step "
-                  f"(collider {med['collider_ms_step']:.2f}, contacts {med['interactions_ms_step']:.2f}), "
-                  f"{med['sorts_per_100_steps']:.1f} sorts per 100 steps, {med['pairs']} pairs; "
-                  f"over the default {rows[str(v)]['over_default']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
+        rows = interleaved(DISTANCES, lambda v: _window(states, k, v, a.window_steps), a.repeats, "over_default")
+        for r in rows.values():
+            lo, hi = r["over_default_range"]
+            print(f"[collider_verlet] {phase} verlet {r['verlet_m'] * 1e3:.1f} mm: {r['wall_ms_step']:.2f} ms a step "
+                  f"(collider {r['collider_ms_step']:.2f}, contacts {r['interactions_ms_step']:.2f}), "
+                  f"{r['sorts_per_100_steps']:.1f} sorts per 100 steps, {r['pairs']} pairs; "
+                  f"over the default {r['over_default']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
         results["phases"][phase] = rows
     pathlib.Path(__file__).with_name("collider_verlet_results.json").write_text(json.dumps(results, indent=2) + "\n")
 

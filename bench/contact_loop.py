@@ -113,12 +113,13 @@ def main(argv=None):
     results = {"date": time.strftime("%Y-%m-%d %H:%M"), "cpus": os.cpu_count(), "omp_threads": 1,
                "repeats": a.repeats, "window_steps": a.window_steps, "changes": {}}
     for change, variants in VARIANTS.items():
-        rows = {}
-        for v, (med, ratio, (lo, hi)) in interleaved(variants, lambda v: in_process(1, calls[change](v), "bench.contact_loop"), a.repeats).items():
-            rows[v] = {**med, "over_reference": ratio, "over_reference_range": [lo, hi]}
-            print(f"[contact_loop] {change} {v}: {med['wall_ms_step']:.2f} ms a step (interaction loop "
-                  f"{med['interactions_ms_step']:.2f}), {med['pairs']} pairs, {med['contacts']} contacts; "
-                  f"over {variants[0]} {ratio:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
+        rows = interleaved(variants, lambda v: in_process(1, calls[change](v), "bench.contact_loop"), a.repeats,
+                           "over_reference")
+        for v, r in rows.items():
+            lo, hi = r["over_reference_range"]
+            print(f"[contact_loop] {change} {v}: {r['wall_ms_step']:.2f} ms a step (interaction loop "
+                  f"{r['interactions_ms_step']:.2f}), {r['pairs']} pairs, {r['contacts']} contacts; "
+                  f"over {variants[0]} {r['over_reference']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
         results["changes"][change] = rows
     pathlib.Path(__file__).with_name("contact_loop_results.json").write_text(json.dumps(results, indent=2) + "\n")
 

@@ -50,14 +50,13 @@ def main(argv=None):
                "repeats": a.repeats, "window_steps": a.window_steps, "phases": {}}
     variants = [None] + a.intervals             # None: the scene's automatic interval
     for phase in a.phases:
-        rows = {}
-        windows = interleaved(variants, lambda v: _window(states, PHASES.index(phase), v, a.window_steps), a.repeats)
-        for v, (med, ratio, (lo, hi)) in windows.items():       # against variants[0], the automatic
-            name = "automatic" if v is None else str(v)
-            rows[name] = {**med, "over_automatic": ratio, "over_automatic_range": [lo, hi]}
-            print(f"[coupling_interval] {phase} every {med['interval_steps']} steps: {med['wall_ms_step']:.2f} ms a step, "
-                  f"{med['exchanges']} exchanges taking {med['exchange_and_gather_s']:.1f} s, the solver {med['solver_s']:.1f} s "
-                  f"beside; over the automatic {rows[name]['over_automatic']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
+        rows = interleaved(variants, lambda v: _window(states, PHASES.index(phase), v, a.window_steps), a.repeats,
+                           "over_automatic", name=lambda v: "automatic" if v is None else str(v))
+        for r in rows.values():
+            lo, hi = r["over_automatic_range"]
+            print(f"[coupling_interval] {phase} every {r['interval_steps']} steps: {r['wall_ms_step']:.2f} ms a step, "
+                  f"{r['exchanges']} exchanges taking {r['exchange_and_gather_s']:.1f} s, the solver {r['solver_s']:.1f} s "
+                  f"beside; over the automatic {r['over_automatic']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
         results["phases"][phase] = rows
     pathlib.Path(__file__).with_name("coupling_interval_results.json").write_text(json.dumps(results, indent=2) + "\n")
 

@@ -143,14 +143,20 @@ def against_reference(windows, reference):
             statistics.median(ratios), [ratios[0], ratios[-1]])
 
 
-def interleaved(variants, window, repeats):
+def interleaved(variants, window, repeats, ratio_key, name=str):
     """``window(v)`` for every variant, ``repeats`` rounds in turn (the host's speed drifts);
-    per variant ``against_reference`` of its windows against the first variant's."""
+    per variant, keyed ``name(v)``, its median window (``against_reference``) with the median
+    and the range of each repeat's ratio to the first variant's window, as ``ratio_key`` and
+    ``<ratio_key>_range``."""
     reps = {v: [] for v in variants}
     for _ in range(repeats):
         for v in variants:
             reps[v].append(window(v))
-    return {v: against_reference(ws, reps[variants[0]]) for v, ws in reps.items()}
+    rows = {}
+    for v, ws in reps.items():
+        med, ratio, lo_hi = against_reference(ws, reps[variants[0]])
+        rows[name(v)] = {**med, ratio_key: ratio, f"{ratio_key}_range": lo_hi}
+    return rows
 
 
 def median_window(reps):

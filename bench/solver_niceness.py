@@ -46,14 +46,13 @@ def main(argv=None):
                "repeats": a.repeats, "window_steps": a.window_steps, "phases": {}}
     variants = [0, SOLVER_NICENESS_BESIDE_THREADS]
     for phase in a.phases:
-        windows = interleaved(variants, lambda n: _window(states, list(PHASE_TIMES_S).index(phase), n, a.window_steps),
-                              a.repeats)
-        rows = {}
-        for n, (med, ratio, (lo, hi)) in windows.items():
-            rows[str(n)] = {**med, "over_niceness_0": ratio, "over_niceness_0_range": [lo, hi]}
-            print(f"[solver_niceness] {phase}, niceness {n}: {med['wall_ms_step']:.2f} ms a step, the solver "
-                  f"{med['solver_s']:.1f} s beside, waits {med['fluid_wait_s']:.2f} s; over niceness 0 {ratio:.3f} "
-                  f"({lo:.2f}-{hi:.2f})", flush=True)
+        rows = interleaved(variants, lambda n: _window(states, list(PHASE_TIMES_S).index(phase), n, a.window_steps),
+                           a.repeats, "over_niceness_0")
+        for n, r in rows.items():
+            lo, hi = r["over_niceness_0_range"]
+            print(f"[solver_niceness] {phase}, niceness {n}: {r['wall_ms_step']:.2f} ms a step, the solver "
+                  f"{r['solver_s']:.1f} s beside, waits {r['fluid_wait_s']:.2f} s; over niceness 0 "
+                  f"{r['over_niceness_0']:.3f} ({lo:.2f}-{hi:.2f})", flush=True)
         results["phases"][phase] = rows
     pathlib.Path(__file__).with_name("solver_niceness_results.json").write_text(json.dumps(results, indent=2) + "\n")
 

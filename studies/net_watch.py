@@ -28,25 +28,24 @@ def fastest(values, ids):
 
 
 def watch(scene, until_s, every_steps, step_scale, runaway_m_s):
-    """Resume ``scene`` (its checkpoint in the current folder) and step it; the rows
-    (step, time, speed, node, spin, node) and the runaway node's id or None."""
+    """Resume ``scene`` (its checkpoint in the current folder) and step it, printing a line
+    every ``every_steps``; (the run's handles, the runaway node's id or None)."""
     from yade import O
     from sim.checkpoint import resume
     built = resume(scene)
     O.labeledEngine("progress").dead = True
     O.dt *= step_scale
     nodes = np.asarray(built.placed.body_ids)
-    rows = []
     while O.time < until_s:
         O.run(every_steps, True)
         states = [O.bodies[int(i)].state for i in nodes]
-        v = np.array([s.vel.norm() for s in states])
-        w = np.array([s.angVel.norm() for s in states])
-        rows.append((O.iter, O.time, *fastest(v, nodes), *fastest(w, nodes)))
-        print("step %d t %.5f s: fastest node %.3g m/s (%d), fastest spin %.3g rad/s (%d)" % rows[-1], flush=True)
-        if rows[-1][2] > runaway_m_s:
-            return built, rows, rows[-1][3]
-    return built, rows, None
+        speed, node = fastest(np.array([s.vel.norm() for s in states]), nodes)
+        spin, spinning = fastest(np.array([s.angVel.norm() for s in states]), nodes)
+        print("step %d t %.5f s: fastest node %.3g m/s (%d), fastest spin %.3g rad/s (%d)"
+              % (O.iter, O.time, speed, node, spin, spinning), flush=True)
+        if speed > runaway_m_s:
+            return built, node
+    return built, None
 
 
 def describe_node(node_id):
@@ -90,7 +89,7 @@ def main(argv=None):
     work = os.path.join(tempfile.mkdtemp(prefix="net_watch_"), "results")
     shutil.copytree(row.out_dir, work, ignore=shutil.ignore_patterns(".runner", "*.log"))
     os.chdir(work)
-    built, _, runaway = watch(scene, a.until_s, a.every_steps, a.step_scale, a.runaway_m_s)
+    built, runaway = watch(scene, a.until_s, a.every_steps, a.step_scale, a.runaway_m_s)
     if runaway is not None:
         print(describe_node(runaway))
     if built.coupling is not None:
