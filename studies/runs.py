@@ -299,6 +299,19 @@ def cable_metrics(run):
     return m
 
 
+def largest_bond_heights(bonds, geom):
+    """(height above the net's lowest nodes [m] of the bond that carried the net's largest
+    force when that force peaked, the net's largest bond force at the reports where it sat in
+    the net's upper half [N], 0 if it never did) from ``series/bonds``; nan without positions."""
+    f, pos = bonds.get("max_bond_force_N"), bonds.get("max_bond_position_m")
+    if f is None or pos is None or not len(f):
+        return np.nan, np.nan
+    f = np.asarray(f, float).reshape(-1)
+    height = np.asarray(pos, float).reshape(-1, 3)[:, 1] - geom["y0_m"]
+    upper = height > 0.5 * geom["height_m"]
+    return float(height[int(np.argmax(f))]), float(f[upper].max()) if upper.any() else 0.0
+
+
 def _max(s, k):
     return float(np.max(s[k])) if k in s and len(s[k]) else np.nan
 
@@ -356,6 +369,7 @@ def metrics(run, **classify_kwargs):
     m["max_tensile_N"] = _max(b, "total_tensile_force_N")
     m["max_total_force_N"] = _max(b, "total_force_N")
     m["max_bond_force_N"] = _max(b, "max_bond_force_N")
+    m["t_peak_max_bond_force_s"] = _argmax_t(b, "max_bond_force_N")
     m["max_utilisation"] = _max(b, "max_utilisation")
     m["max_sigma_Pa"] = _max(b, "max_sigma_Pa")
     comps = [c for c in str(run["bonds_attrs"].get("components", "")).split(",") if c]
@@ -363,11 +377,12 @@ def metrics(run, **classify_kwargs):
     if "max_bond_force_N" in b and "max_bond_component" in b and len(b["max_bond_force_N"]):
         c = int(round(b["max_bond_component"][int(np.argmax(b["max_bond_force_N"]))]))
         m["max_bond_component"] = comps[c] if 0 <= c < len(comps) else str(c)
+    geom = net_geometry(run)
+    m["max_bond_height_m"], m["upper_half_max_bond_force_N"] = largest_bond_heights(b, geom)
     log = run["break_log"] or {}
     n_log = len(log.get("time_s", []))
     m["broken_bonds"] = int(b["broken_bonds"][-1]) if "broken_bonds" in b and len(b["broken_bonds"]) else n_log
     m["first_break_s"] = float(np.min(log["time_s"])) if n_log else np.nan
-    geom = net_geometry(run)
     m["mode"], m["mode_why"] = classify(log, geom, m["max_elongation_m"], **classify_kwargs)
     m["wall_time_s"] = run["wall_time_s"]
     for c in comps:

@@ -5,10 +5,11 @@ by more than the groups' spreads ((max - min) / mean); a difference within the s
 groups' ranges do not overlap is said so (every run of one group above, or below, every run of
 the other: a move that more twins would tell).
 
-    /usr/bin/python3 -m studies.twins RESULTS_DIR[:DIR...] NAME=TAG,TAG,... NAME=TAG,TAG,... [--out FILE]
+    /usr/bin/python3 -m studies.twins RESULTS_DIR[:DIR...] NAME=TAG,TAG,... NAME=TAG,TAG,... [--out FILE] [--where]
 
 TAG is a run's tag (the one HDF5 file ``*_<TAG>.h5`` in the directories); the first group is
-the reference of the relative differences.
+the reference of the relative differences. ``--where`` adds, run by run, where in the net the
+largest bond force peaked (``studies.runs.largest_bond_heights``).
 """
 import argparse
 import glob
@@ -25,16 +26,30 @@ MEASURES = (("peak_impact_N", "peak force [N]"), ("peak_impact_smoothed_N", "pea
             ("wall_time_s", "wall time [s]"))
 
 
+def run_metrics(results_dir, tag):
+    """``studies.runs.metrics`` of the one run with this tag in the directories."""
+    found = [f for d in results_dir.split(os.pathsep) for f in glob.glob(os.path.join(d, f"*_{tag}.h5"))]
+    if len(found) != 1:
+        raise SystemExit(f"{results_dir}: {len(found)} files for tag {tag!r}, need one")
+    return R.metrics(R.load_run(found[0]))
+
+
 def group_values(results_dir, tags):
     """(runs, measures) array of MEASURES for the runs with these tags."""
-    rows = []
-    for tag in tags:
-        found = [f for d in results_dir.split(os.pathsep) for f in glob.glob(os.path.join(d, f"*_{tag}.h5"))]
-        if len(found) != 1:
-            raise SystemExit(f"{results_dir}: {len(found)} files for tag {tag!r}, need one")
-        m = R.metrics(R.load_run(found[0]))
-        rows.append([float(m[k]) for k, _ in MEASURES])
-    return np.array(rows)
+    return np.array([[float(m[k]) for k, _ in MEASURES] for m in (run_metrics(results_dir, t) for t in tags)])
+
+
+def where(results_dir, groups):
+    """Markdown, a row a run: the net's largest bond force, when and how high above the net's
+    lowest nodes it peaked, and the largest the net held while its largest sat in its upper half."""
+    lines = ["| group | run | largest bond force [N] | at t [s] | its height [m] | largest in the upper half [N] |",
+             "|---|---|---|---|---|---|"]
+    for name, tags in groups.items():
+        for tag in tags:
+            m = run_metrics(results_dir, tag)
+            lines.append(f"| {name} | {tag} | {fmt(m['max_bond_force_N'])} | {m['t_peak_max_bond_force_s']:.3f} | "
+                         f"{m['max_bond_height_m']:.3f} | {fmt(m['upper_half_max_bond_force_N'])} |")
+    return "\n".join(lines) + "\n"
 
 
 def spread(values):
@@ -67,12 +82,15 @@ def main(argv=None):
     ap.add_argument("results_dir")
     ap.add_argument("groups", nargs="+", help="NAME=TAG,TAG,...")
     ap.add_argument("--out")
+    ap.add_argument("--where", action="store_true", help="also where each run's largest bond force peaked")
     a = ap.parse_args(argv)
     groups = {}
     for g in a.groups:
         name, _, tags = g.partition("=")
         groups[name] = [t for t in tags.split(",") if t]
     text = table(a.results_dir, groups)
+    if a.where:
+        text += "\n" + where(a.results_dir, groups)
     if a.out:
         with open(a.out, "w") as f:
             f.write(text)

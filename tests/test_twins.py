@@ -28,3 +28,18 @@ def test_groups_whose_ranges_do_not_overlap_are_said_so(monkeypatch):
     # stationary: +11.2 % against spreads of 14 % and 6.2 %, 470-500 above 400-460
     assert "(within the spreads; no run of one in the other's range)" in rows["stationary force [N]"]
     assert "+5.8 % (within the spreads) |" in rows["peak force [N]"]      # 104-150 overlaps 100-140
+
+
+def test_where_the_largest_bond_force_peaked_is_read_from_its_positions():
+    """The height of the net's largest bond at its peak, and the largest while it sat above
+    half the net's height (net from y0 = 0.005 m, 1.0 m high: its upper half above 0.505 m)."""
+    import studies.runs as R
+    geom = {"y0_m": 0.005, "height_m": 1.0}
+    bonds = {"max_bond_force_N": np.array([100.0, 300.0, 600.0, 250.0]),
+             "max_bond_position_m": np.array([[6.0, 0.9, 0.5], [6.0, 0.8, 0.5], [6.0, 0.015, 0.5], [6.0, 0.3, 0.5]])}
+    height, upper = R.largest_bond_heights(bonds, geom)
+    assert abs(height - 0.010) < 1e-12           # 0.015 m over the lowest nodes' 0.005 m
+    assert upper == 300.0                        # the reports at 0.9 and 0.8 m: 100 and 300 N
+    bonds["max_bond_position_m"][:2, 1] = 0.4    # never above 0.505 m
+    assert R.largest_bond_heights(bonds, geom)[1] == 0.0
+    assert np.isnan(R.largest_bond_heights({}, geom)[0])
