@@ -19,8 +19,9 @@ the bonds), the exchange's time and the fluid step's, each at the runs' sizes (g
 and the contacts per grain along each size's longest run.
 The check predicts every run from its scene alone (steps, grains, nodes, bonds, end time,
 exchanges, cells, fluid steps per exchange) and compares with its measured stepping wall time,
-whole and by part; the whole runs' checks go to the rates as ``whole_runs``, which describe()
-quotes beside its estimate of the same preset and fluid. Runs already in the results file are
+whole and by part, and each report interval's DEM time from that interval's own state
+(``interval_ratios``: their spread shows a host that changed speed during the run); the whole
+runs' checks go to the rates as ``whole_runs``, which describe() quotes beside its estimate of the same preset and fluid. Runs already in the results file are
 not rerun unless named with --only; a record without report intervals (an older one) is
 checked, not fitted. This host's speed drifts by up to 2x within hours, so every run is
 bracketed by bare YADE's rate (``bench.bare_rate``) just before and after it: a bracketed
@@ -265,6 +266,18 @@ def predict(rates, rec):
     return cost.predicted_wall_s(rates, **_scene_of(rec))
 
 
+def interval_ratios(rates, rec):
+    """Measured over predicted DEM time a step in each of a record's report intervals, each
+    predicted from that interval's own bodies, interactions, real ones and solver time: on a
+    steady host they stay alike through flow and deposit; intervals apart at the same state
+    are the host's doing (an episode the bracket around the run does not see)."""
+    from sim import cost
+    return [g["dem_wall_s"] / g["steps"] /
+            cost.dem_step_s(rates, rec["grains"], g["interactions"], g["real_interactions"], g["bodies"],
+                            rec["dt_s"], g["solver_s"] / g["steps"])
+            for g in rec.get("segments", []) if g["steps"] > 0]
+
+
 def check(records, rates, bare_M=None):
     """Every run predicted from its scene, whole and by part, against what it measured; with
     ``bare_M`` (the calibration host's bare rate) and the run's own bracket, also the whole
@@ -287,6 +300,9 @@ def check(records, rates, bare_M=None):
                                 host_factor=host_factor,
                                 host_scaled_error=pred * host_factor / rec["wall_s"] - 1 if host_factor else None,
                                 calibration=rec["name"] in CALIBRATION)
+        ratios = interval_ratios(rates, rec)
+        if ratios:
+            out[rec["name"]]["interval_ratios"] = dict(median=float(np.median(ratios)), min=min(ratios), max=max(ratios))
     return out
 
 
@@ -397,6 +413,9 @@ def main():
                 parts += f", exchanges {100 * c['exchange_error']:+.1f} %"
             if c["host_scaled_error"] is not None:
                 parts += f"; x {c['host_factor']:.2f} for the host's bare rate beside: {100 * c['host_scaled_error']:+.1f} %"
+            if "interval_ratios" in c:
+                r = c["interval_ratios"]
+                parts += f"; by report interval x {r['median']:.2f} ({r['min']:.2f}-{r['max']:.2f})"
             print(f"{threads} thread(s) {name:22s} measured {c['measured_wall_s']:8.0f} s predicted "
                   f"{c['predicted_wall_s']:8.0f} s ({100 * c['error']:+.1f} %; {parts})"
                   f"{' (calibration)' if c['calibration'] else ''}")

@@ -176,3 +176,16 @@ def test_the_check_scales_a_prediction_by_the_calibration_hosts_bare_rate_over_t
     assert got["quick_dry"]["host_factor"] == pytest.approx(4.0 / 2.0)
     assert got["quick_dry"]["host_scaled_error"] == pytest.approx(0.0, abs=1e-12)
     assert got["study_mixture"]["host_scaled_error"] is None
+
+
+def test_each_report_interval_is_checked_at_its_own_state():
+    """Two intervals of a dry run at the same state (1,200 bodies, 3,400 interactions, 1,000
+    real): one took the model's time (0.1 ms + 0.2 us x 2,400 + 0.8 us x 1,000 + 50 us x 1,200 x
+    0.3 ms = 1.398 ms a step), one twice it (a host episode); a third at 2,000 real ones took
+    its own prediction (0.1 + 0.2 x 1,400 + 0.8 x 2,000 + 18 us = 1.998 ms): ratios 1, 2 and 1."""
+    from bench import cost_model
+    seg = dict(steps=100.0, solver_s=0.0, bodies=1_200, interactions=3_400, real_interactions=1_000)
+    rec = dict(grains=1_000, dt_s=3e-4, segments=[dict(seg, dem_wall_s=0.1398), dict(seg, dem_wall_s=0.2796),
+                                                  dict(seg, real_interactions=2_000, dem_wall_s=0.1998)])
+    assert cost_model.interval_ratios(RATES, rec) == pytest.approx([1.0, 2.0, 1.0])
+    assert cost_model.interval_ratios(RATES, dict(rec, segments=[])) == []
