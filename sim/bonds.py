@@ -96,13 +96,11 @@ class BondReader:
         pen = np.fromiter(map(attrgetter("penetrationDepth"), map(geom.__getitem__, ks)), float, len(ks))
         return self._kn[ks] * (pen - self._unp[ks])
 
-    def read_forces(self):
-        """(indices, F_n [N], |F| [N]) of the intact bonds; F_n < 0 in tension. YADE keeps the
-        shear force in the contact's tangent plane, so |F|^2 = F_n^2 + |F_s|^2."""
-        idx = np.flatnonzero(self.intact)
-        ks = idx.tolist()
-        f_n = self._normal_forces(ks)
-        return idx, f_n, np.hypot(f_n, self._norms("shearForce", ks))
+    @staticmethod
+    def magnitudes(f_n_N, f_s_N):
+        """|F| [N] of bonds from ``read``'s F_n and |F_s|: YADE keeps the shear force in the
+        contact's tangent plane, so |F|^2 = F_n^2 + |F_s|^2."""
+        return np.hypot(f_n_N, f_s_N)
 
 
 def bond_stiffness_table(placed):

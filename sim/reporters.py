@@ -13,6 +13,10 @@ from barrier_builders import parallel_bond as pb
 
 from barrier_builders.net import COMPONENTS
 
+# how series/bonds' max_sigma_Pa and max_utilisation were read: files without the attribute
+# took them from the breakage check's last read of each bond, up to 1,000 steps old
+STRESSES_READ = "every bond at every report"
+
 
 class State:
     """Snapshot of the simulation at one step; each quantity read from YADE on first use."""
@@ -49,9 +53,13 @@ class State:
         return self._built.debris_radii_m
 
     def _read_bond_stresses_Pa(self):
-        """(sigma, tau) of Eq. 22 per bond at the breakage check's last run; None without one."""
-        b = self._built.breakage
-        return None if b is None else (b.last_sigma_Pa, b.last_tau_Pa)
+        """(bond indices, sigma, tau) of Eq. 22 for the intact bonds now, from this report's read
+        (``bond_read``); None for the wire law, whose bonds carry no moments."""
+        if self._built.placed.law == "wire":
+            return None
+        idx, f_n, f_s, m_twist, m_bend = self.bond_read
+        sigma, tau = pb.max_stresses(f_n, f_s, m_twist, m_bend, self._built.placed.bond_radius_m[idx])
+        return idx, sigma, tau
 
     def _read_fluid_forces_on_nodes_N(self):
         """(N, 3) drag and buoyancy the fluid puts on the nodes now (held from the last
@@ -126,11 +134,17 @@ class State:
     def _read_node_displacements_m(self):
         return self.node_positions_m - self._built.placed.net.nodes
 
-    def _read_bond_forces(self):
-        """(bond indices, F_n [N, <0 tension], |F| [N]) of intact bonds."""
+    def _read_bond_read(self):
+        """(bond indices, F_n [N, <0 tension], |F_s|, |M_twist|, |M_bend|) of the intact bonds:
+        one read of every bond, shared by the forces and the stresses."""
         reader = self._built.bond_reader
         reader.refresh_intact()
-        return reader.read_forces()
+        return reader.read()
+
+    def _read_bond_forces(self):
+        """(bond indices, F_n [N, <0 tension], |F| [N]) of intact bonds."""
+        idx, f_n, f_s, _, _ = self.bond_read
+        return idx, f_n, self._built.bond_reader.magnitudes(f_n, f_s)
 
     def _read_debris_positions(self):
         return self._built.debris.positions(self._all_positions())
@@ -323,12 +337,13 @@ class BondForceReporter(Reporter):
         writer.append(g, "max_bond_position_m", mid, "m")
         writer.append(g, "broken_bonds", len(placed.bond_body_ids) - len(idx), "1")
         stresses = state.bond_stresses_Pa
-        if stresses is not None:    # Eq. 22's stresses at the last check, against the strengths
-            sigma, tau = stresses
-            u = pb.utilisation(sigma[idx], tau[idx], placed.sigma_c_Pa[idx], placed.tau_c_Pa[idx])
+        if stresses is not None:    # Eq. 22's stresses of every intact bond now, against the strengths
+            sidx, sigma, tau = stresses
+            u = pb.utilisation(sigma, tau, placed.sigma_c_Pa[sidx], placed.tau_c_Pa[sidx])
             writer.append(g, "max_utilisation", float(u.max()) if len(u) else 0.0,
                           "1 (max of sigma/sigma_c, tau/tau_c over intact bonds; 1 breaks)")
-            writer.append(g, "max_sigma_Pa", float(sigma[idx].max()) if len(idx) else 0.0, "Pa")
+            writer.append(g, "max_sigma_Pa", float(sigma.max()) if len(sigma) else 0.0, "Pa")
+            writer.set_attr("stresses_read", STRESSES_READ, f"series/{g}")
         writer.set_attr("components", ",".join(COMPONENTS), f"series/{g}")
 
 

@@ -343,6 +343,10 @@ def f_t_N(run):
     return (grains if run["scene"].get("fluid") is None else np.nan), grains
 
 
+# what a file without ``series/bonds``' stresses_read attribute holds (sim.reporters.STRESSES_READ)
+STRESSES_AT_CHECKS = "each bond at the breakage check's last read of it (up to 1,000 steps old)"
+
+
 def metrics(run, **classify_kwargs):
     """The numbers of one impact run (definitions in the summaries' notes)."""
     from .failure_modes import classify
@@ -372,6 +376,7 @@ def metrics(run, **classify_kwargs):
     m["t_peak_max_bond_force_s"] = _argmax_t(b, "max_bond_force_N")
     m["max_utilisation"] = _max(b, "max_utilisation")
     m["max_sigma_Pa"] = _max(b, "max_sigma_Pa")
+    m["stresses_read"] = str(run["bonds_attrs"].get("stresses_read", STRESSES_AT_CHECKS))
     comps = [c for c in str(run["bonds_attrs"].get("components", "")).split(",") if c]
     m["max_bond_component"] = ""
     if "max_bond_force_N" in b and "max_bond_component" in b and len(b["max_bond_force_N"]):

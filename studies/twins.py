@@ -12,6 +12,7 @@ the reference of the relative differences. ``--where`` adds, run by run, where i
 largest bond force peaked (``studies.runs.largest_bond_heights``).
 """
 import argparse
+import functools
 import glob
 import os
 
@@ -26,6 +27,7 @@ MEASURES = (("peak_impact_N", "peak force [N]"), ("peak_impact_smoothed_N", "pea
             ("wall_time_s", "wall time [s]"))
 
 
+@functools.lru_cache(maxsize=None)
 def run_metrics(results_dir, tag):
     """``studies.runs.metrics`` of the one run with this tag in the directories."""
     found = [f for d in results_dir.split(os.pathsep) for f in glob.glob(os.path.join(d, f"*_{tag}.h5"))]
@@ -37,6 +39,12 @@ def run_metrics(results_dir, tag):
 def group_values(results_dir, tags):
     """(runs, measures) array of MEASURES for the runs with these tags."""
     return np.array([[float(m[k]) for k, _ in MEASURES] for m in (run_metrics(results_dir, t) for t in tags)])
+
+
+def group_reads(results_dir, tags):
+    """How the runs with these tags read their largest bond stress (``studies.runs.metrics``'
+    stresses_read), each way once."""
+    return sorted({run_metrics(results_dir, t)["stresses_read"] for t in tags})
 
 
 def where(results_dir, groups):
@@ -74,7 +82,12 @@ def table(results_dir, groups):
             cells.append(f"{100 * diff:+.1f} % ({verdict})")
         lines.append("| " + " | ".join(cells) + " |")
     counts = ", ".join(f"{n}: {len(t)} runs ({', '.join(t)})" for n, t in groups.items())
-    return "\n".join(lines) + f"\n\nGroups: {counts}.\n"
+    text = "\n".join(lines) + f"\n\nGroups: {counts}.\n"
+    reads = {n: group_reads(results_dir, tags) for n, tags in groups.items()}
+    if len({r for rs in reads.values() for r in rs}) > 1:
+        text += ("\nThe largest bond stress was not read alike in every run, so its row compares "
+                 "nothing: " + "; ".join(f"{n}: {', '.join(rs)}" for n, rs in reads.items()) + ".\n")
+    return text
 
 
 def main(argv=None):

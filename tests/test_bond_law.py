@@ -311,11 +311,12 @@ def test_a_sweep_that_finds_no_break_keeps_a_quiet_bonds_schedule():
 
 
 def test_bond_force_read_is_the_force_vector_norm_under_tension_and_shear():
-    """``BondReader.read_forces`` takes |F| from F_n and |F_s| (YADE keeps the shear force in
-    the tangent plane); it must equal the norm of YADE's force vectors."""
+    """``BondReader.magnitudes`` takes |F| from ``read``'s F_n and |F_s| (YADE keeps the shear
+    force in the tangent plane); it must equal the norm of YADE's force vectors."""
     built, inter, moving = one_bond()
     drive(moving, 50, vel=(3e-5, 2e-5, 1e-4))          # pull and shear at once
-    idx, f_n, magnitude = built.bond_reader.read_forces()
+    idx, f_n, f_s, _, _ = built.bond_reader.read()
+    magnitude = built.bond_reader.magnitudes(f_n, f_s)
     vector = inter.phys.normalForce + inter.phys.shearForce
     assert f_n[0] < 0 and inter.phys.shearForce.norm() > 0.1 * abs(f_n[0])
     assert rel_err(magnitude[0], vector.norm()) < 1e-9

@@ -80,6 +80,42 @@ def test_cantilever_chain_matches_discrete_beam_theory(tmp_path, monkeypatch, sh
     assert abs(theta / theta_theory - 1) < tol
 
 
+def test_the_bonds_report_has_eq_22_at_rest_whatever_the_breakage_check_last_read(tmp_path, monkeypatch):
+    """The cantilever of 5 bonds of 0.05 m, tip load P = 1e-5 N along x, relaxed; the breakage
+    check reads the bonds at the start only (its intervals longer than the run). At rest the
+    clamped bond carries the bending moment P a_1, a_1 = 4.5 L from its mid-point to the tip,
+    the shear P and no axial force, so Eq. 22 gives sigma_max = P a_1 R / I = 22.9 Pa and
+    tau_max = P / A = 0.13 Pa: the last report's largest stress and, against sigma_c = 1e4 Pa,
+    its utilisation; within the static check's N u of the load, as the tip above."""
+    import h5py
+    from sim.params import MAX_STEPS_ENV
+    monkeypatch.setenv(MAX_STEPS_ENV, "30000")
+    n_bonds, length, load_N, strength_Pa = 5, 0.05, 1e-5, 1e4
+    props = BondProperties(k_n_per_area_N_m3=K_N, shear_to_normal=0.5, sigma_c_Pa=strength_Pa,
+                           tau_c_Pa=strength_Pa)
+    scene = Scene(name="cantilever", gravity_m_s2=(0.0, 0.0, 0.0),
+                  barrier=Barrier(barrier_type="chain",
+                                  net_params=(("node_count", n_bonds + 1), ("spacing_m", length)),
+                                  single_wire=props, breakage_max_interval_steps=10**7,
+                                  breakage_sweep_interval_steps=10**7),
+                  point_loads=(PointLoad(points_m=((0.0, RADIUS_M, n_bonds * length),), force_N=(load_N, 0.0, 0.0)),),
+                  outputs=Outputs(h5_path=str(tmp_path / "stress.h5"), report_interval_s=1e3),
+                  run=relax_run())
+    built = build(scene)
+    run(built, progress=False)
+    assert built.static_reached and built.breakage.bond_reads == n_bonds     # the one read at the start
+    area, inertia, _ = section(RADIUS_M)
+    sigma_theory = load_N * (n_bonds - 0.5) * length * RADIUS_M / inertia
+    with h5py.File(tmp_path / "stress.h5", "r") as f:
+        g = f["series/bonds"]
+        sigma, utilisation = float(g["max_sigma_Pa"][-1, 0]), float(g["max_utilisation"][-1, 0])
+        assert g.attrs["stresses_read"] == "every bond at every report"
+    tol = n_bonds * scene.run.static_unbalanced_ratio
+    assert abs(sigma / sigma_theory - 1) < tol
+    assert abs(utilisation / (sigma_theory / strength_Pa) - 1) < tol
+    assert load_N / area < 0.01 * sigma_theory      # the shear's tau_max is not what sets it
+
+
 def test_static_run_with_checkpoints_stops_at_rest(tmp_path, monkeypatch):
     """A relaxation that checkpoints (and so reloads itself) on the way still stops when the
     static check says it is at rest, at the same state as without checkpoints."""

@@ -8,6 +8,7 @@ def test_a_difference_is_beyond_the_spreads_only_when_it_exceeds_both(monkeypatc
     base = np.array([[100.0, 10.0, 1.0, 0.9, 0.1, 1e7, 50.0], [110.0, 11.0, 1.0, 0.9, 0.1, 1e7, 50.0]])
     moved = base * np.array([1.5, 1.02, 1.0, 1.0, 1.0, 1.06, 1.0])
     monkeypatch.setattr(T, "group_values", lambda d, tags: {"a": base, "b": moved}[tags[0]])
+    monkeypatch.setattr(T, "group_reads", lambda d, tags: ["every bond at every report"])
     text = T.table("unused", {"ref": ["a"], "new": ["b"]})
     rows = {line.split(" | ")[0].lstrip("| "): line for line in text.splitlines() if line.startswith("| ")}
     # peak: means 105 and 157.5 (+50 %), spreads 2/21 = 9.5 %: beyond
@@ -24,6 +25,7 @@ def test_groups_whose_ranges_do_not_overlap_are_said_so(monkeypatch):
     ref = np.array([[100.0, 10.0, 400.0, 0.9, 0.1, 1e7, 50.0], [140.0, 11.0, 460.0, 0.9, 0.1, 1e7, 50.0]])
     new = np.array([[104.0, 10.5, 470.0, 0.9, 0.1, 1e7, 50.0], [150.0, 10.6, 500.0, 0.9, 0.1, 1e7, 50.0]])
     monkeypatch.setattr(T, "group_values", lambda d, tags: {"a": ref, "b": new}[tags[0]])
+    monkeypatch.setattr(T, "group_reads", lambda d, tags: ["every bond at every report"])
     rows = {line.split(" | ")[0].lstrip("| "): line for line in T.table("unused", {"ref": ["a"], "new": ["b"]}).splitlines()}
     # stationary: +11.2 % against spreads of 14 % and 6.2 %, 470-500 above 400-460
     assert "(within the spreads; no run of one in the other's range)" in rows["stationary force [N]"]
@@ -43,3 +45,13 @@ def test_where_the_largest_bond_force_peaked_is_read_from_its_positions():
     bonds["max_bond_position_m"][:2, 1] = 0.4    # never above 0.505 m
     assert R.largest_bond_heights(bonds, geom)[1] == 0.0
     assert np.isnan(R.largest_bond_heights({}, geom)[0])
+
+
+def test_groups_whose_bond_stresses_were_read_differently_are_said_not_to_compare(monkeypatch):
+    values = np.array([[100.0, 10.0, 1.0, 0.9, 0.1, 1e7, 50.0]])
+    monkeypatch.setattr(T, "group_values", lambda d, tags: values)
+    monkeypatch.setattr(T, "group_reads", lambda d, tags: {"a": ["at checks"], "b": ["every report"]}[tags[0]])
+    text = T.table("unused", {"old": ["a"], "new": ["b"]})
+    assert "not read alike in every run" in text and "old: at checks; new: every report" in text
+    monkeypatch.setattr(T, "group_reads", lambda d, tags: ["every report"])
+    assert "not read alike" not in T.table("unused", {"old": ["a"], "new": ["b"]})
