@@ -14,7 +14,7 @@ from barrier_builders import parallel_bond as pb
 from barrier_builders.net import COMPONENTS
 
 # how series/bonds' max_sigma_Pa and max_utilisation were read: files without the attribute
-# took them from the breakage check's last read of each bond, up to 1,000 steps old
+# took them from the breakage check's last read of each bond, spaced by its schedule
 STRESSES_READ = "every bond at every report"
 
 

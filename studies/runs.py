@@ -344,7 +344,7 @@ def f_t_N(run):
 
 
 # what a file without ``series/bonds``' stresses_read attribute holds (sim.reporters.STRESSES_READ)
-STRESSES_AT_CHECKS = "each bond at the breakage check's last read of it (up to 1,000 steps old)"
+STRESSES_AT_CHECKS = "each bond at the breakage check's last read of it"
 
 
 def metrics(run, **classify_kwargs):
