@@ -23,9 +23,9 @@ whole and by part, and each report interval's DEM time from that interval's own 
 (``interval_ratios``: their spread shows a host that changed speed during the run); the whole
 runs' checks go to the rates as ``whole_runs``, which describe() quotes beside its estimate of
 the same preset and fluid. Runs already in the results file are not rerun unless named with
---only; a record without report intervals (an older one) is checked, not fitted. This host's speed drifts by up to 2x within hours, so every run is
-bracketed by bare YADE's rate (``bench.bare_rate``) just before and after it: a bracketed
-calibration run is fitted with its times scaled to the calibration's bare rate (``at_bare_M``),
+--only; a record without report intervals (an older one) is checked, not fitted. This host's
+speed drifts by up to 2x within hours, so every run is bracketed by bare YADE's rate
+(``bench.bare_rate``) just before and after it: a bracketed calibration run is fitted with its times scaled to the calibration's bare rate (``at_bare_M``),
 and the check also scales the prediction by that rate over the run's (``host_factor``,
 ``host_scaled_error``)."""
 import argparse
