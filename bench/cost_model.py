@@ -302,7 +302,8 @@ def check(records, rates, bare_M=None):
                                 calibration=rec["name"] in CALIBRATION)
         ratios = interval_ratios(rates, rec)
         if ratios:
-            out[rec["name"]]["interval_ratios"] = dict(median=float(np.median(ratios)), min=min(ratios), max=max(ratios))
+            out[rec["name"]]["interval_ratios"] = dict(median=float(np.median(ratios)), min=min(ratios), max=max(ratios),
+                                                       by_interval=ratios)
     return out
 
 
