@@ -34,10 +34,10 @@ scene: studies/accuracy_cost, the README's "Accuracy and cost")
   more: grain and wall moduli x 0.01 (their Hertz bound x 2.5) and the nodes' rotational
   inertia x 8 (the net's bound, set by the nodes' spin, x 2.4; the net's mass is kept). Its
   error against the quick numerics, measured against the run-to-run scatter of twins on the
-  accuracy-cost scene: studies/accuracy_cost/reference_fast. It exchanges every 16 DEM steps
-  (1.7 tau_p of the 10 mm nodes) with the drag's response applied every step and the
-  solver's step held within tau_p: inside the scatter of the runs at the automatic 9 steps,
-  and what that buys, in studies/paper_twins/reference/response.md.
+  accuracy-cost scene: studies/accuracy_cost/reference_fast. It steps at 0.6 of the bound
+  and exchanges every 13 DEM steps (1.6 tau_p of the 10 mm nodes) with the drag's response
+  applied every step and the solver's step held within tau_p: inside the scatter of the runs
+  at 0.5 and the automatic 9 steps (studies/paper_twins/reference/response.md, step.md).
 - ``reference``: the accuracy-cost study's scene, lengths scaled by 1/3 (grain sizes kept)
   for 2.2 s (the Froude time scale is 0.58: the impact is stationary from about 1.6 s), so
   that its finest settings run here within the hour.
@@ -95,7 +95,7 @@ PRESETS = {
                   grain_young_scale=0.1, length_scale=0.5),
     "design": dict(end_time_s=4.5, grain_young_scale=0.1),
     "paper_fast": dict(fluid="mixture", grain_young_scale=0.01, node_inertia_scale=8.0,
-                       coupling_interval_steps=16, drag_response="per_step",
+                       dt_safety=0.6, coupling_interval_steps=13, drag_response="per_step",
                        fluid_step_within_tau_p=True),
     "reference": dict(channel_length_m=3.0, channel_width_m=0.4, channel_height_m=0.7,
                       block_length_m=0.4, block_height_m=0.35, barrier_x_m=2.0,

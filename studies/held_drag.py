@@ -97,7 +97,7 @@ def report(tau_steps, intervals=(1, 2, 3, 5, 9, 14, 16, 19)):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--tau-steps", type=float, default=9.55,
-                    help="tau_p in DEM steps (paper_fast's nodes: 0.594 ms / 6.22e-5 s)")
+                    help="tau_p in DEM steps (paper_fast's nodes at dt_safety 0.5: 0.594 ms / 6.22e-5 s)")
     print(report(ap.parse_args(argv).tau_steps))
 
 
